@@ -1,0 +1,45 @@
+#pragma once
+/// \file guard.hpp
+/// Guards: the witness functions whose zero crossings trigger transitions.
+
+#include <string>
+
+#include "stride/hybrid/types.hpp"
+
+namespace stride::hybrid {
+
+/// Which sign change of g(t, x) counts as a crossing.
+enum class Crossing {
+  kRising,   ///< g goes from negative to positive
+  kFalling,  ///< g goes from positive to negative
+  kEither,   ///< both
+};
+
+/// A guard of a mode: when g(t, x) crosses zero in `direction`, the transition to
+/// `target_mode` fires and the state is reset, x⁺ = R(t, x⁻).
+///
+/// Semantics (documented in README "Event semantics"):
+/// - the event state x⁻ is the state at the located root, just past the crossing;
+/// - when several guards cross within `SimulatorOptions::simultaneity_tolerance` of each
+///   other, all are reported in the event and the one taken is the highest `priority`,
+///   then the lowest index in the mode's guard list;
+/// - right after a reset (or at t0) a guard sitting at zero, or within
+///   `SimulatorOptions::rearm_tolerance` on the wrong side, is not fired: it is re-armed
+///   once it takes the sign of its initial motion;
+/// - a terminal guard ends the run after its (optional) reset.
+///
+/// The optional derivatives feed saltation matrices in the analysis layer.
+struct Guard {
+  std::string name;
+  ScalarFunction function;                ///< g(t, x); required
+  Crossing direction = Crossing::kEither;
+  std::string target_mode;                ///< empty: stay in the same mode
+  ResetFunction reset;                    ///< empty: identity (target must have the same dimension)
+  int priority = 0;                       ///< higher wins among simultaneous crossings
+  bool terminal = false;                  ///< end the run when this guard fires
+  VectorFunction gradient;                ///< optional ∂g/∂x (size n of the mode)
+  ScalarFunction time_derivative;         ///< optional ∂g/∂t (zero when absent and gradient given)
+  MatrixFunction reset_jacobian;          ///< optional ∂R/∂x (n_target × n)
+};
+
+}  // namespace stride::hybrid

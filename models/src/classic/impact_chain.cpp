@@ -1,0 +1,105 @@
+#include "stride/models/classic/impact_chain.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace stride::models {
+
+void ImpactChainParams::validate() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("impact chain: " + what); };
+  if (balls < 2) bad("needs at least 2 balls, got " + std::to_string(balls));
+  if (!(mass > 0.0)) bad("mass must be positive");
+  if (!(k_anchor >= 0.0) || !(k_coupling >= 0.0) || !(damping >= 0.0)) bad("stiffnesses and damping must be >= 0");
+  if (!(restitution >= 0.0 && restitution <= 1.0)) bad("restitution must lie in [0, 1]");
+  if (!(gap > 0.0)) bad("gap must be positive");
+  if (!std::isfinite(kick) || !std::isfinite(amplitude) || std::abs(amplitude) >= 0.5 * gap) {
+    bad("kick must be finite and |amplitude| < gap / 2");
+  }
+}
+
+hybrid::HybridSystem make_impact_chain(const ImpactChainParams& p) {
+  p.validate();
+  const int nb = p.balls;
+  const int n = 2 * nb;
+  hybrid::Mode mode;
+  mode.name = "chain";
+  mode.dimension = n;
+  const double ka = p.k_anchor / p.mass;
+  const double kc = p.k_coupling / p.mass;
+  const double c = p.damping / p.mass;
+  mode.flow.rhs = [nb, ka, kc, c](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    for (int i = 0; i < nb; ++i) {
+      const double u = x[2 * i];
+      const double v = x[2 * i + 1];
+      double a = -ka * u - c * v;
+      if (i > 0) a += kc * (x[2 * i - 2] - u);
+      if (i + 1 < nb) a += kc * (x[2 * i + 2] - u);
+      dx[2 * i] = v;
+      dx[2 * i + 1] = a;
+    }
+  };
+  // Entries of ∂f/∂x, as (row, col, value) — shared by the dense and sparse forms.
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int i = 0; i < nb; ++i) {
+    const int neighbours = (i > 0 ? 1 : 0) + (i + 1 < nb ? 1 : 0);
+    entries.emplace_back(2 * i, 2 * i + 1, 1.0);
+    entries.emplace_back(2 * i + 1, 2 * i, -ka - kc * neighbours);
+    entries.emplace_back(2 * i + 1, 2 * i + 1, -c);
+    if (i > 0) entries.emplace_back(2 * i + 1, 2 * i - 2, kc);
+    if (i + 1 < nb) entries.emplace_back(2 * i + 1, 2 * i + 2, kc);
+  }
+  hybrid::SparseMatrix jac(n, n);
+  jac.setFromTriplets(entries.begin(), entries.end());
+  jac.makeCompressed();
+  mode.flow.sparsity = jac;
+  mode.flow.jacobian = [jac](double, hybrid::VecRef, hybrid::MatOut out) { out = hybrid::Matrix(jac); };
+  mode.flow.sparse_jacobian = [jac](double, hybrid::VecRef, hybrid::SparseMatrix& out) { out = jac; };
+
+  const double e = p.restitution;
+  const double gap = p.gap;
+  for (int i = 0; i + 1 < nb; ++i) {
+    hybrid::Guard contact;
+    contact.name = "contact_" + std::to_string(i);
+    contact.direction = hybrid::Crossing::kFalling;
+    contact.function = [i, gap](double, hybrid::VecRef x) { return gap + x[2 * i + 2] - x[2 * i]; };
+    contact.gradient = [i](double, hybrid::VecRef, hybrid::VecOut grad) {
+      grad.setZero();
+      grad[2 * i] = -1.0;
+      grad[2 * i + 2] = 1.0;
+    };
+    contact.reset = [i, e](double, hybrid::VecRef x) {
+      hybrid::Vector xp = x;
+      const double va = x[2 * i + 1];
+      const double vb = x[2 * i + 3];
+      xp[2 * i + 1] = 0.5 * (1.0 - e) * va + 0.5 * (1.0 + e) * vb;
+      xp[2 * i + 3] = 0.5 * (1.0 + e) * va + 0.5 * (1.0 - e) * vb;
+      return xp;
+    };
+    mode.guards.push_back(std::move(contact));
+  }
+  return hybrid::HybridSystem({std::move(mode)});
+}
+
+hybrid::Vector impact_chain_initial_state(const ImpactChainParams& p) {
+  p.validate();
+  hybrid::Vector x = hybrid::Vector::Zero(2 * p.balls);
+  for (int i = 0; i < p.balls; ++i) x[2 * i] = p.amplitude * std::sin(1.7 * i);
+  x[1] = p.kick;
+  return x;
+}
+
+double impact_chain_energy(const ImpactChainParams& p, hybrid::VecRef x) {
+  double energy = 0.0;
+  for (int i = 0; i < p.balls; ++i) {
+    const double u = x[2 * i];
+    energy += 0.5 * p.mass * x[2 * i + 1] * x[2 * i + 1] + 0.5 * p.k_anchor * u * u;
+    if (i + 1 < p.balls) {
+      const double d = x[2 * i + 2] - u;
+      energy += 0.5 * p.k_coupling * d * d;
+    }
+  }
+  return energy;
+}
+
+}  // namespace stride::models
