@@ -1,0 +1,284 @@
+#include "claims.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "error.hpp"
+#include "json.hpp"
+#include "stride/models/classic/bouncing_ball.hpp"
+#include "stride/models/classic/impact_chain.hpp"
+
+namespace stride::cli {
+namespace {
+
+// Tolerances are fixed here, before any comparison is made, and quoted in each note.
+constexpr double kImpactTimeTolerance = 1e-8;  // relative, on the k-th impact time
+constexpr double kZenoTimeTolerance = 1e-3;    // relative, on the accumulation time
+constexpr double kImpactLossTolerance = 1e-9;  // relative, on the summed impact losses
+
+/// The registry's parameter table as the model's params struct (the registry hands out only
+/// the name → value map; these mirror models/src/registry.cpp).
+models::BouncingBallParams bouncing_ball_params(const models::ParameterSet& p) {
+  models::BouncingBallParams params;
+  params.gravity = p.at("gravity");
+  params.restitution = p.at("restitution");
+  params.height = p.at("height");
+  params.velocity = p.at("velocity");
+  return params;
+}
+
+models::ImpactChainParams impact_chain_params(const models::ParameterSet& p) {
+  models::ImpactChainParams params;
+  params.balls = static_cast<int>(p.at("balls"));
+  params.mass = p.at("mass");
+  params.k_anchor = p.at("k_anchor");
+  params.k_coupling = p.at("k_coupling");
+  params.damping = p.at("damping");
+  params.restitution = p.at("restitution");
+  params.gap = p.at("gap");
+  params.kick = p.at("kick");
+  params.amplitude = p.at("amplitude");
+  return params;
+}
+
+/// Times of the events of guard `guard` in time order.
+std::vector<double> event_times(const RunRecord& run, std::string_view guard) {
+  std::vector<double> times;
+  for (const hybrid::EventRecord& ev : run.result.trajectory.events) {
+    if (ev.guard_name == guard) times.push_back(ev.time);
+  }
+  return times;
+}
+
+/// Sets the verdict from |stride − paper| <= tolerance·|paper|.
+void compare_relative(ClaimResult& r) {
+  const bool ok = r.paper && r.stride && std::isfinite(*r.paper) && std::isfinite(*r.stride) &&
+                  std::abs(*r.stride - *r.paper) <= r.tolerance * std::abs(*r.paper);
+  r.verdict = ok ? Verdict::kReproduced : Verdict::kDiffers;
+}
+
+std::string status_text(const RunRecord& run) {
+  return std::string(hybrid::to_string(run.result.status.reason)) +
+         " at t = " + format_rounded(run.result.status.time, 10) + " s";
+}
+
+ClaimDefinition impact_time_claim(int k) {
+  ClaimDefinition c;
+  c.id = "classic.bouncing_ball.impact_time_" + std::to_string(k);
+  c.model = "classic.bouncing_ball";
+  c.description = "time of impact " + std::to_string(k);
+  c.unit = "s";
+  c.tolerance = kImpactTimeTolerance;
+  c.reference = [k](const Scenario& s) {
+    return models::bouncing_ball_impact_time(bouncing_ball_params(s.parameters), k);
+  };
+  c.evaluate = [k](const RunRecord& run, ClaimResult& r) {
+    const auto params = bouncing_ball_params(run.scenario.parameters);
+    r.paper = models::bouncing_ball_impact_time(params, k);
+    r.note =
+        "analytic t_k = t1 + (2 v1/g) Σ_{j=1}^{k-1} e^j, t1 = (v0 + v1)/g, v1 = √(v0² + 2 g h0); Stride = "
+        "time of 'impact' event number " +
+        std::to_string(k) + " located by the root finder; relative tolerance 1e-8 fixed in code";
+    const std::vector<double> times = event_times(run, "impact");
+    if (static_cast<int>(times.size()) < k) {
+      r.verdict = Verdict::kNotComputed;
+      r.note = "the run had only " + std::to_string(times.size()) + " impacts (" + status_text(run) + "); " +
+               r.note;
+      return;
+    }
+    r.stride = times[static_cast<size_t>(k - 1)];
+    compare_relative(r);
+  };
+  return c;
+}
+
+ClaimDefinition zeno_time_claim() {
+  ClaimDefinition c;
+  c.id = "classic.bouncing_ball.zeno_time";
+  c.model = "classic.bouncing_ball";
+  c.description = "accumulation (Zeno) time of the impacts";
+  c.unit = "s";
+  c.tolerance = kZenoTimeTolerance;
+  c.reference = [](const Scenario& s) {
+    return models::bouncing_ball_zeno_time(bouncing_ball_params(s.parameters));
+  };
+  c.evaluate = [](const RunRecord& run, ClaimResult& r) {
+    const auto params = bouncing_ball_params(run.scenario.parameters);
+    r.paper = models::bouncing_ball_zeno_time(params);
+    const std::vector<double> times = event_times(run, "impact");
+    if (!times.empty()) r.stride = times.back();
+    const bool zeno = run.result.status.reason == hybrid::StopReason::kZeno;
+    r.note = "analytic t∞ = t1 + (2 v1/g) e/(1 − e); Stride = time of the last impact (" +
+             std::to_string(times.size()) + " impacts) when the simulator stopped with status " +
+             status_text(run) +
+             "; reproduced iff the status is zeno, the stop comes before t∞ and within 1e-3 relative of it "
+             "(tolerance fixed in code)";
+    if (!r.stride) {
+      r.verdict = Verdict::kNotComputed;
+      return;
+    }
+    r.verdict = (zeno && *r.stride < *r.paper && std::abs(*r.stride - *r.paper) <= r.tolerance * *r.paper)
+                    ? Verdict::kReproduced
+                    : Verdict::kDiffers;
+  };
+  return c;
+}
+
+ClaimDefinition energy_decay_claim() {
+  ClaimDefinition c;
+  c.id = "classic.impact_chain.energy_decay";
+  c.model = "classic.impact_chain";
+  c.description = "mechanical energy at t_end (reference: energy at t0)";
+  c.unit = "J";
+  c.tolerance = 0.0;
+  c.reference = [](const Scenario& s) {
+    return models::impact_chain_energy(impact_chain_params(s.parameters), s.instance.initial_state);
+  };
+  c.evaluate = [](const RunRecord& run, ClaimResult& r) {
+    const auto params = impact_chain_params(run.scenario.parameters);
+    const double e0 = models::impact_chain_energy(params, run.scenario.instance.initial_state);
+    const double e1 = models::impact_chain_energy(params, run.result.final_state);
+    r.paper = e0;
+    r.stride = e1;
+    r.verdict = (std::isfinite(e1) && e1 <= e0) ? Verdict::kReproduced : Verdict::kDiffers;
+    r.note =
+        "ONE-SIDED check, not a relative comparison: dampers (c ≥ 0) and impacts (e ≤ 1) only remove energy, "
+        "so E(t_end) ≤ E(0) must hold; reference = E(0), Stride = E(t_end) after " +
+        std::to_string(run.result.trajectory.events.size()) + " impacts (" + status_text(run) +
+        "); tolerance 0";
+  };
+  return c;
+}
+
+ClaimDefinition impact_loss_claim() {
+  ClaimDefinition c;
+  c.id = "classic.impact_chain.impact_energy_loss";
+  c.model = "classic.impact_chain";
+  c.description = "energy lost in all impacts";
+  c.unit = "J";
+  c.tolerance = kImpactLossTolerance;
+  c.evaluate = [](const RunRecord& run, ClaimResult& r) {
+    const auto params = impact_chain_params(run.scenario.parameters);
+    const double e = params.restitution;
+    double analytic = 0.0;
+    double simulated = 0.0;
+    int impacts = 0;
+    for (const hybrid::EventRecord& ev : run.result.trajectory.events) {
+      constexpr std::string_view kPrefix = "contact_";
+      if (!ev.guard_name.starts_with(kPrefix)) continue;
+      const int i = std::stoi(ev.guard_name.substr(kPrefix.size()));
+      const double dv = ev.state_before[2 * i + 1] - ev.state_before[2 * i + 3];
+      analytic += 0.25 * params.mass * (1.0 - e * e) * dv * dv;
+      simulated += models::impact_chain_energy(params, ev.state_before) -
+                   models::impact_chain_energy(params, ev.state_after);
+      ++impacts;
+    }
+    r.note = "analytic loss of an impact of equal masses m(1 − e²)/4 (v_i⁻ − v_{i+1}⁻)², summed over the " +
+             std::to_string(impacts) +
+             " impacts at the located pre-impact velocities; Stride = Σ E(x⁻) − E(x⁺) " +
+             "from the event log; relative tolerance 1e-9 fixed in code. Checks the reset conserves momentum "
+             "and dissipates exactly the restitution loss";
+    if (impacts == 0) {
+      r.verdict = Verdict::kNotComputed;
+      r.note = "no impact happened (" + status_text(run) + "); " + r.note;
+      return;
+    }
+    r.paper = analytic;
+    r.stride = simulated;
+    compare_relative(r);
+  };
+  return c;
+}
+
+}  // namespace
+
+std::string_view to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kReproduced:
+      return "reproduced";
+    case Verdict::kDiffers:
+      return "differs";
+    case Verdict::kNotComputed:
+      return "not-computed";
+  }
+  return "?";
+}
+
+std::optional<double> ClaimResult::relative_difference() const {
+  if (!paper || !stride || *paper == 0.0) return std::nullopt;
+  return (*stride - *paper) / std::abs(*paper);
+}
+
+const std::vector<ClaimDefinition>& claim_registry() {
+  static const std::vector<ClaimDefinition> registry = [] {
+    std::vector<ClaimDefinition> r{impact_time_claim(1), impact_time_claim(10), zeno_time_claim(),
+                                   energy_decay_claim(), impact_loss_claim()};
+    std::sort(r.begin(), r.end(),
+              [](const ClaimDefinition& a, const ClaimDefinition& b) { return a.id < b.id; });
+    return r;
+  }();
+  return registry;
+}
+
+const ClaimDefinition* find_claim(std::string_view id) {
+  for (const ClaimDefinition& c : claim_registry()) {
+    if (c.id == id) return &c;
+  }
+  return nullptr;
+}
+
+std::string known_claim_ids() {
+  std::string ids;
+  for (const ClaimDefinition& c : claim_registry()) ids += (ids.empty() ? "" : ", ") + c.id;
+  return ids;
+}
+
+ClaimResult evaluate_claim(const ClaimDefinition& claim, const RunRecord& run) {
+  ClaimResult r;
+  r.id = claim.id;
+  r.scenario = run.scenario.name;
+  r.description = claim.description;
+  r.unit = claim.unit;
+  r.tolerance = claim.tolerance;
+  if (run.failed()) {
+    try {
+      if (claim.reference) r.paper = claim.reference(run.scenario);
+    } catch (const std::exception&) {
+      r.paper.reset();  // no reference either; the note says why the claim is not computed
+    }
+    r.note = run.completed ? "not computed: the run stopped with " + status_text(run) + ": " +
+                                 one_line(run.result.status.message)
+                           : "not computed: the run failed: " + run.error;
+    return r;
+  }
+  try {
+    claim.evaluate(run, r);
+  } catch (const std::exception& e) {
+    r.stride.reset();
+    r.verdict = Verdict::kNotComputed;
+    r.note = "not computed: " + one_line(e.what());
+  }
+  if (r.verdict == Verdict::kNotComputed) r.stride.reset();
+  return r;
+}
+
+void write_claims_json(const std::vector<ClaimResult>& results, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw RuntimeFailure("cannot write " + path.string());
+  JsonWriter json(out);
+  json.begin_array();
+  for (const ClaimResult& r : results) {
+    json.begin_object();
+    json.field("id", r.id).field("scenario", r.scenario).field("description", r.description);
+    json.field("paper", r.paper).field("stride", r.stride).field("unit", r.unit);
+    json.field("tolerance", r.tolerance).field("relative_difference", r.relative_difference());
+    json.field("verdict", to_string(r.verdict)).field("note", r.note);
+    json.end_object();
+  }
+  json.end_array();
+  out.close();
+  if (!out) throw RuntimeFailure("error while writing " + path.string());
+}
+
+}  // namespace stride::cli

@@ -1,0 +1,22 @@
+# Command-line tests of the `stride` program: they run the built binary on the shipped
+# scenarios and on the malformed fixtures in fixtures/, and check exit codes, stderr and the
+# files written (cli_test.py, standard library only, run by Debian's /usr/bin/python3).
+set(STRIDE_TEST_PYTHON /usr/bin/python3)
+set(cli_test ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py)
+set(cli_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+
+# (a) the plain help must exit 0, even without Python (its text is checked by the "help" check).
+add_test(NAME stride_cli.help_exit_code COMMAND stride_cli --help)
+
+if(NOT EXISTS ${STRIDE_TEST_PYTHON})
+  message(STATUS "apps/tests: ${STRIDE_TEST_PYTHON} not found, only the help test is registered")
+  return()
+endif()
+
+foreach(check help simulate simulate_odeint errors missing report report_without_python)
+  add_test(NAME stride_cli.${check}
+           COMMAND ${STRIDE_TEST_PYTHON} ${cli_test} --stride $<TARGET_FILE:stride_cli>
+                   --source ${PROJECT_SOURCE_DIR} --fixtures ${CMAKE_CURRENT_SOURCE_DIR}/fixtures
+                   --work ${cli_work}/${check} ${check})
+  set_tests_properties(stride_cli.${check} PROPERTIES TIMEOUT 300 LABELS cli)
+endforeach()

@@ -1,0 +1,320 @@
+#!/usr/bin/python3
+"""Command-line tests of the `stride` program (standard library only).
+
+Usage: cli_test.py --stride BIN --source SRC --fixtures DIR --work DIR CHECK
+
+CHECK is one of: help, simulate, simulate_odeint, errors, missing, report,
+report_without_python. Each check runs the binary with a timeout (a hang is a failure), asserts
+exit codes, the exact number of stderr lines for errors, and numbers in the files written,
+against analytic values with stated tolerances. Exits 0 on success, 1 with a message otherwise.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+TIMEOUT_S = 120
+
+# Bouncing ball of scenarios/bouncing_ball.toml: h0 = 1 m, v0 = 0, g = 9.81 m/s², e = 0.8.
+G, E, H0 = 9.81, 0.8, 1.0
+T1 = math.sqrt(2.0 * H0 / G)  # 0.4515236409857309 s: first impact
+V1 = G * T1
+
+
+def impact_time(k, e=E):
+    """Analytic time of impact k >= 1: t1 + (2 v1/g) Σ_{j=1}^{k-1} e^j."""
+    return T1 + 2.0 * V1 / G * sum(e ** j for j in range(1, k))
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+def run(args, stride, env=None, cwd=None):
+    try:
+        p = subprocess.run([stride] + args, capture_output=True, text=True, timeout=TIMEOUT_S, env=env, cwd=cwd)
+    except subprocess.TimeoutExpired:
+        raise Failure(f"stride {' '.join(args)} did not finish within {TIMEOUT_S} s")
+    return p
+
+
+def fresh_dir(path):
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    return path
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def check_help(o):
+    p = run(["--help"], o.stride)
+    check(p.returncode == 0, f"--help: exit {p.returncode}")
+    for word in ("usage: stride", "simulate", "report"):
+        check(word in p.stdout, f"--help output lacks '{word}'")
+    p = run(["simulate", "--help"], o.stride)
+    check(p.returncode == 0 and "usage: stride simulate" in p.stdout, "simulate --help")
+    check("[solver]" in p.stdout and "sample_dt" in p.stdout, "simulate --help documents the scenario format")
+    p = run(["report", "--help"], o.stride)
+    check(p.returncode == 0 and "usage: stride report" in p.stdout and "claims.json" in p.stdout, "report --help")
+    p = run(["models"], o.stride)
+    check(p.returncode == 0 and "classic.bouncing_ball" in p.stdout and "restitution = 0.8" in p.stdout,
+          "models lists the bouncing ball with its default restitution")
+    # Usage errors: exit 2 and one line.
+    for args, needle in ((["frobnicate"], "unknown command 'frobnicate'"), ([], "usage: stride")):
+        p = run(args, o.stride)
+        check(p.returncode == 2, f"stride {args}: exit {p.returncode}, expected 2")
+        check(needle in p.stderr, f"stride {args}: stderr lacks '{needle}': {p.stderr!r}")
+    p = run(["frobnicate"], o.stride)
+    check(len(p.stderr.splitlines()) == 1 and "error" in p.stderr, f"unknown command: {p.stderr!r}")
+
+
+def simulate(o, backend=None):
+    out = fresh_dir(os.path.join(o.work, "out"))
+    scenario = os.path.join(o.source, "scenarios", "bouncing_ball.toml")
+    args = ["simulate", scenario, "--out", out] + (["--backend", backend] if backend else [])
+    p = run(args, o.stride)
+    check(p.returncode == 0, f"simulate: exit {p.returncode}, stderr {p.stderr!r}")
+    check(p.stderr == "", f"simulate: unexpected stderr {p.stderr!r}")
+    lines = p.stdout.splitlines()
+    check(len(lines) == 1, f"simulate prints one summary line, got {lines!r}")
+    check("end_time" in lines[0] and "11 events" in lines[0] and "final time 3.7 s" in lines[0],
+          f"summary line {lines[0]!r}")
+    files = {k: os.path.join(out, f"bouncing_ball_{k}") for k in ("trajectory.csv", "events.csv", "events.json")}
+    for path in files.values():
+        check(os.path.isfile(path), f"{path} missing")
+    with open(files["events.json"]) as f:
+        doc = json.load(f)
+    return doc, files
+
+
+def check_simulate(o):
+    doc, files = simulate(o)
+    check(doc["status"]["reason"] == "end_time" and doc["status"]["time"] == 3.7, f"status {doc['status']}")
+    check(doc["solver"]["backend"] == "cvode" and doc["solver"]["rtol"] == 1e-12, f"solver {doc['solver']}")
+    check(doc["counters"]["steps"] > 0 and doc["counters"]["rhs_evaluations"] > 0, "counters are filled in")
+    events = doc["events"]
+    # 11 impacts before 3.7 s: t11 = 3.676 s < 3.7 s < t12 = 3.753 s.
+    check(impact_time(11) < 3.7 < impact_time(12), "test assumption on the analytic impact times")
+    check(len(events) == 11 and doc["event_count"] == 11, f"{len(events)} events, expected 11")
+    t1 = events[0]["time"]
+    check(abs(t1 - 0.4515236409) < 1e-9 and abs(t1 - T1) < 1e-9, f"first impact at {t1!r}, expected {T1} ± 1e-9")
+    for k, ev in enumerate(events, start=1):
+        check(ev["guard"] == "impact" and ev["mode_before"] == "flight" and ev["mode_after"] == "flight",
+              f"event {k}: {ev['guard']} {ev['mode_before']} -> {ev['mode_after']}")
+        check(abs(ev["time"] - impact_time(k)) <= 1e-8 * impact_time(k), f"impact {k} at {ev['time']}")
+        (h0, v0), (h1, v1) = ev["state_before"], ev["state_after"]
+        check(abs(h0) < 1e-9 and h1 == h0, f"impact {k}: height {h0}, {h1}")
+        check(v0 < 0 and abs(v1 + E * v0) <= 1e-12 * abs(v0), f"impact {k}: v+ = {v1}, v- = {v0}")
+        # Impact speed from energy: v_k = v1 e^(k-1).
+        check(abs(-v0 - V1 * E ** (k - 1)) < 1e-8 * V1, f"impact {k}: speed {-v0}")
+    header, rows = read_csv(files["trajectory.csv"])
+    check(header == ["time", "mode", "at_event", "height", "velocity"], f"trajectory header {header}")
+    grid = [r for r in rows if r[2] == "0"]
+    marked = [r for r in rows if r[2] == "1"]
+    check(len(marked) == 2 * len(events), f"{len(marked)} event rows, expected {2 * len(events)}")
+    check(len(grid) == round(3.7 / 0.005) + 1, f"{len(grid)} sample rows, expected {round(3.7 / 0.005) + 1}")
+    check(all(r[1] == "flight" for r in rows), "mode column holds the mode name")
+    check(float(rows[0][0]) == 0.0 and float(rows[0][3]) == 1.0 and float(rows[-1][0]) == 3.7, "first/last rows")
+    for r in grid:  # free fall before the first impact: h = 1 - g t²/2 (dense output)
+        t = float(r[0])
+        if t < T1:
+            check(abs(float(r[3]) - (1.0 - 0.5 * G * t * t)) < 1e-9, f"height at t = {t}: {r[3]}")
+    header, erows = read_csv(files["events.csv"])
+    check(header[:6] == ["index", "time", "guard", "mode_before", "mode_after", "terminal"], f"events header {header}")
+    check("velocity_before" in header and "velocity_after" in header, f"events header {header}")
+    check(len(erows) == 11 and float(erows[0][1]) == t1, "events.csv matches events.json")
+
+
+def check_simulate_odeint(o):
+    doc, _ = simulate(o, backend="odeint")
+    check(doc["solver"]["backend"] == "odeint", f"--backend odeint not applied: {doc['solver']}")
+    t1 = doc["events"][0]["time"]
+    check(abs(t1 - T1) < 1e-8, f"odeint first impact at {t1!r}, expected {T1} ± 1e-8")
+    p = run(["simulate", os.path.join(o.source, "scenarios", "bouncing_ball.toml"), "--backend", "rk45"], o.stride)
+    check(p.returncode == 2 and len(p.stderr.splitlines()) == 1 and "backend" in p.stderr,
+          f"--backend rk45: exit {p.returncode}, {p.stderr!r}")
+
+
+# fixture → (substrings stderr must contain)
+FIXTURES = {
+    "bad_syntax.toml": ["line 4", "TOML syntax error"],
+    "unknown_model.toml": ["line 3", "unknown model 'classic.flying_ball'", "classic.bouncing_ball"],
+    "unknown_param.toml": ["line 6", "unknown parameter 'mass'", "restitution"],
+    "missing_t_end.toml": ["line 2", "t_end"],
+    "wrong_type.toml": ["line 4", "t_end must be a number, got string"],
+    "unknown_solver_key.toml": ["line 6", "unknown key 'tolerance' in [solver]"],
+    "bad_backend.toml": ["line 6", "backend must be 'cvode' | 'odeint', got 'rk4'"],
+    "negative_t_end.toml": ["line 4", "t_end must be > 0"],
+    "bad_param_value.toml": ["line 5", "restitution"],
+    "unknown_claim.toml": ["line 6", "unknown claim 'classic.bouncing_ball.flight_time'"],
+}
+
+
+def expect_input_error(o, args, needles, label):
+    p = run(args, o.stride)
+    check(p.returncode == 2, f"{label}: exit {p.returncode}, expected 2 (stderr {p.stderr!r})")
+    lines = p.stderr.splitlines()
+    check(len(lines) == 1, f"{label}: expected exactly one stderr line, got {lines!r}")
+    check(lines[0].startswith("stride: error: "), f"{label}: {lines[0]!r}")
+    for needle in needles:
+        check(needle in lines[0], f"{label}: stderr lacks {needle!r}: {lines[0]!r}")
+    check(p.stdout == "", f"{label}: unexpected stdout {p.stdout!r}")
+
+
+def check_errors(o):
+    out = os.path.join(o.work, "out")
+    shutil.rmtree(out, ignore_errors=True)
+    os.makedirs(o.work, exist_ok=True)
+    for name, needles in FIXTURES.items():
+        path = os.path.join(o.fixtures, name)
+        check(os.path.isfile(path), f"fixture {path} missing")
+        expect_input_error(o, ["simulate", path, "--out", out], [path + ":"] + needles, name)
+    check(not os.path.exists(out), "no output directory is created for an invalid scenario")
+    # A malformed scenario in a report directory: the others still run, exit 2.
+    scen = fresh_dir(os.path.join(o.work, "scenarios"))
+    shutil.copy(os.path.join(o.source, "scenarios", "bouncing_ball.toml"), scen)
+    shutil.copy(os.path.join(o.fixtures, "unknown_param.toml"), scen)
+    rep = os.path.join(o.work, "report")
+    p = run(["report", "--scenarios", scen, "--out", rep], o.stride, env=dict(os.environ, STRIDE_PYTHON="/nonexistent"))
+    check(p.returncode == 2, f"report with an invalid scenario: exit {p.returncode}")
+    check(sum("stride: error:" in line for line in p.stderr.splitlines()) == 1, f"report stderr {p.stderr!r}")
+    with open(os.path.join(rep, "claims.json")) as f:
+        claims = json.load(f)
+    check([c["verdict"] for c in claims] == ["reproduced", "reproduced"], f"valid scenario still checked: {claims}")
+
+
+def check_missing(o):
+    os.makedirs(o.work, exist_ok=True)
+    missing = os.path.join(o.work, "does_not_exist.toml")
+    expect_input_error(o, ["simulate", missing], [missing, "no such file"], "missing file")
+    expect_input_error(o, ["simulate", o.work], ["directory"], "directory as scenario")
+    expect_input_error(o, ["simulate"], ["needs a scenario file"], "no scenario")
+    expect_input_error(o, ["simulate", missing, "--frobnicate"], ["unknown option '--frobnicate'"], "unknown option")
+    expect_input_error(o, ["simulate", missing, "--out"], ["--out needs a value"], "option without value")
+    expect_input_error(o, ["report", "--scenarios", os.path.join(o.work, "nowhere")], ["does not exist"],
+                       "missing scenarios directory")
+
+
+def report(o, out, env=None):
+    out = fresh_dir(out)
+    p = run(["report", "--out", out], o.stride, env=env)
+    check(p.returncode == 0, f"report: exit {p.returncode}, stderr {p.stderr!r}")
+    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
+        check(f"report: running {name} ... " in p.stderr, f"no progress line for {name}: {p.stderr!r}")
+        check(os.path.isfile(os.path.join(out, f"{name}_trajectory.csv")), f"{name}_trajectory.csv missing")
+    check("5 claims: 5 reproduced, 0 differs, 0 not-computed" in p.stdout, f"verdict summary {p.stdout!r}")
+    with open(os.path.join(out, "claims.json")) as f:
+        claims = {c["id"]: c for c in json.load(f)}
+    md_path = os.path.join(out, "report.md")
+    check(os.path.isfile(md_path), "report.md missing")
+    with open(md_path) as f:
+        md = f.read()
+    return claims, md, out, p
+
+
+def check_report(o):
+    claims, md, out, _ = report(o, os.path.join(o.work, "report"))
+    expected = {"classic.bouncing_ball.impact_time_1", "classic.bouncing_ball.impact_time_10",
+                "classic.bouncing_ball.zeno_time", "classic.impact_chain.energy_decay",
+                "classic.impact_chain.impact_energy_loss"}
+    check(set(claims) == expected, f"claim ids {sorted(claims)}")
+    for c in claims.values():
+        for key in ("id", "description", "paper", "stride", "unit", "tolerance", "verdict", "note"):
+            check(key in c, f"{c['id']}: key {key} missing")
+        check(c["note"], f"{c['id']}: empty note")
+    for k in (1, 10):
+        c = claims[f"classic.bouncing_ball.impact_time_{k}"]
+        check(c["verdict"] == "reproduced", f"impact_time_{k}: {c['verdict']} ({c['note']})")
+        check(c["unit"] == "s" and c["tolerance"] == 1e-8, f"impact_time_{k}: unit/tolerance {c}")
+        check(abs(c["paper"] - impact_time(k)) < 1e-12, f"impact_time_{k}: reference {c['paper']} vs {impact_time(k)}")
+        check(abs(c["stride"] - c["paper"]) <= 1e-8 * c["paper"], f"impact_time_{k}: {c['stride']} vs {c['paper']}")
+    z = claims["classic.bouncing_ball.zeno_time"]
+    t_zeno = 3.0 * T1  # e = 0.5: t1 + (2 v1/g) e/(1 - e) = 3 t1
+    check(abs(z["paper"] - t_zeno) < 1e-12, f"zeno reference {z['paper']} vs {t_zeno}")
+    check(z["verdict"] == "reproduced" and z["stride"] < z["paper"] and
+          abs(z["stride"] - z["paper"]) <= 1e-3 * z["paper"], f"zeno claim {z}")
+    with open(os.path.join(out, "bouncing_ball_zeno_events.json")) as f:
+        check(json.load(f)["status"]["reason"] == "zeno", "the Zeno scenario stops with status zeno")
+    energy = claims["classic.impact_chain.energy_decay"]
+    check(energy["verdict"] == "reproduced" and energy["stride"] <= energy["paper"], f"energy claim {energy}")
+    check(energy["paper"] > 0, "initial chain energy is positive")
+    loss = claims["classic.impact_chain.impact_energy_loss"]
+    check(loss["verdict"] == "reproduced" and loss["paper"] > 0, f"impact loss claim {loss}")
+    check(loss["paper"] < energy["paper"], "impacts cannot dissipate more than the initial energy")
+    # report.md: claims table, a section per scenario, deterministic (no dates), figures.
+    check("| id | quantity | reference | Stride | rel. diff | tolerance | verdict | note |" in md, "claims table header")
+    for cid in expected:
+        check(f"`{cid}`" in md, f"report.md lacks claim {cid}")
+    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
+        check(f"### {name}\n" in md, f"report.md lacks a section for {name}")
+    check("**Claims: 5 reproduced, 0 differs, 0 not-computed.**" in md, "verdict count in report.md")
+    have_mpl = subprocess.run(["/usr/bin/python3", "-c", "import matplotlib, numpy"],
+                              capture_output=True).returncode == 0
+    if have_mpl:
+        for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
+            png = os.path.join(out, f"{name}.png")
+            with open(png, "rb") as f:
+                check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")
+            check(f"]({name}.png)" in md, f"report.md does not embed {name}.png")
+    else:
+        check("figures were skipped" in md, "report.md notes the skipped figures")
+    # Determinism: a second report gives the same report.md and claims.json.
+    claims2, md2, _, _ = report(o, os.path.join(o.work, "report2"))
+    check(md2 == md, "report.md differs between two runs")
+    check(claims2 == claims, "claims.json differs between two runs")
+
+
+def check_report_without_python(o):
+    env = dict(os.environ, STRIDE_PYTHON=os.path.join(o.work, "no", "python3"))
+    claims, md, out, p = report(o, os.path.join(o.work, "report"), env=env)
+    check("figures were skipped" in md, "report.md lacks the note on skipped figures")
+    check("![" not in md, "report.md embeds figures that were not rendered")
+    check(not any(n.endswith(".png") for n in os.listdir(out)), "PNG files without Python")
+    check("figures skipped" in p.stderr, f"stderr does not mention the skipped figures: {p.stderr!r}")
+    check(claims["classic.bouncing_ball.impact_time_1"]["verdict"] == "reproduced", "claims still computed")
+
+
+CHECKS = {
+    "help": check_help,
+    "simulate": check_simulate,
+    "simulate_odeint": check_simulate_odeint,
+    "errors": check_errors,
+    "missing": check_missing,
+    "report": check_report,
+    "report_without_python": check_report_without_python,
+}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--stride", required=True)
+    parser.add_argument("--source", required=True)
+    parser.add_argument("--fixtures", required=True)
+    parser.add_argument("--work", required=True)
+    parser.add_argument("check", choices=sorted(CHECKS))
+    o = parser.parse_args()
+    try:
+        CHECKS[o.check](o)
+    except Failure as failure:
+        print(f"FAIL {o.check}: {failure}", file=sys.stderr)
+        return 1
+    print(f"ok {o.check}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
