@@ -39,6 +39,10 @@ class IntegratorBackend {
                      GuardMonitor& monitor) = 0;
   /// Takes one internal step (or locates a crossing inside it).
   virtual StepOutcome step() = 0;
+  /// After a kRoot outcome whose event leaves mode and state unchanged (no reset), continues
+  /// the same integration from the root without a restart: the next `step()` goes on from
+  /// there, and the guard just located is not reported again.
+  virtual void resume_after_root() = 0;
   /// State at the time of the last outcome.
   [[nodiscard]] virtual const Vector& state() const = 0;
   /// Dense output at t within the last internal step [step_begin(), step_end()].

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -113,6 +114,7 @@ class CvodeBackend final : public IntegratorBackend {
   StepOutcome step() override {
     StepOutcome out;
     realtype t = t_;
+    rhs_error_.clear();
     const int flag = CVode(current_->mem, t_stop_, current_->y, &t, CV_ONE_STEP);
     realtype tcur = 0.0;
     realtype hu = 0.0;
@@ -129,6 +131,17 @@ class CvodeBackend final : public IntegratorBackend {
       return out;
     }
     if (flag >= 0) ++counters_.steps;
+    // CVODE only warns when t + h == t; a step this small means the flow cannot be
+    // integrated further (singularity, NaN region): stop instead of creeping on for
+    // max_steps_per_segment steps.
+    if (flag == CV_SUCCESS && hu < 4.0 * std::numeric_limits<double>::epsilon() * std::abs(tcur)) {
+      std::ostringstream msg;
+      msg << "CVODE step size underflow (h = " << hu << ") in mode '" << mode_->name << "' at t = " << tcur;
+      out.kind = StepOutcome::Kind::kFailure;
+      out.reason = rhs_error_.empty() ? StopReason::kSolverFailure : StopReason::kNonFinite;
+      out.message = rhs_error_.empty() ? msg.str() : rhs_error_ + " (" + msg.str() + ")";
+      return out;
+    }
     switch (flag) {
       case CV_SUCCESS:
         out.kind = StepOutcome::Kind::kStep;
@@ -164,6 +177,9 @@ class CvodeBackend final : public IntegratorBackend {
     return out;
   }
 
+  /// CVODE continues past a root by itself (it does not report the same root twice).
+  void resume_after_root() override {}
+
   [[nodiscard]] const Vector& state() const override { return state_; }
 
   void interpolate(double t, VecOut x) override {
@@ -177,7 +193,7 @@ class CvodeBackend final : public IntegratorBackend {
   /// The Nordsieck polynomial of the step: Taylor coefficients y^(k)(t_n)/k! about t_n.
   [[nodiscard]] StepPolynomial step_polynomial(double t_begin, double t_end) override {
     int q = 1;
-    CVodeGetCurrentOrder(current_->mem, &q);
+    CVodeGetLastOrder(current_->mem, &q);  // the order of zn at return (GetDky accepts k <= q)
     StepPolynomial poly;
     poly.t_begin = t_begin;
     poly.t_end = t_end;

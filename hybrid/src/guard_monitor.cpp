@@ -44,12 +44,14 @@ double GuardMonitor::motion_rate(int i, double t0, VecRef x0, VecRef dx0, double
 
 void GuardMonitor::arm(double t0, VecRef x0, VecRef dx0) {
   error_.clear();
+  t0_ = t0;
   for (int i = 0; i < size(); ++i) {
     const Guard& guard = mode_->guards[static_cast<size_t>(i)];
     State& st = states_[static_cast<size_t>(i)];
     st = State{};
     const double g0 = guard.function(t0, x0);
-    if (!std::isfinite(g0) || std::abs(g0) > rearm_tolerance_) continue;  // armed
+    st.left_band = !std::isfinite(g0) || std::abs(g0) > rearm_tolerance_;
+    if (st.left_band) continue;  // armed
     double s = sign_of(motion_rate(i, t0, x0, dx0, g0));
     if (!std::isfinite(s) || s == 0.0) {
       // No first-order motion: assume the side a crossing in the guard's direction leaves.
@@ -57,8 +59,8 @@ void GuardMonitor::arm(double t0, VecRef x0, VecRef dx0) {
     }
     if (g0 != 0.0 && sign_of(g0) == s) continue;  // already strictly where it is heading
     st.masked = true;
-    st.armed = false;
     st.sign = s;
+    st.offset = g0;
   }
 }
 
@@ -75,21 +77,21 @@ bool GuardMonitor::evaluate(double t, VecRef x, double* out) {
       return false;
     }
     State& st = states_[static_cast<size_t>(i)];
-    double value = underflow_safe(g);
-    if (st.masked) {
-      if (!st.armed) {
-        const bool moved_on = g != 0.0 && sign_of(g) == st.sign;
-        const bool crossed_back = sign_of(g) == -st.sign && std::abs(g) > rearm_tolerance_;
-        if (moved_on || crossed_back) {
-          st.armed = true;
-          st.arm_time = t;
-        }
-      }
-      if (!st.armed || t < st.arm_time) value = st.sign * kTinyGuard;
-    }
-    out[i] = value;
+    if (std::abs(g) > rearm_tolerance_) st.left_band = true;
+    const double value = st.masked ? phased_value(st, t, g) : g;
+    out[i] = underflow_safe(value);
   }
   return true;
+}
+
+double GuardMonitor::phased_value(State& st, double t, double g) const {
+  if (t <= t0_) return st.sign * kTinyGuard;
+  if (!st.true_started && g != 0.0 && sign_of(g) == st.sign) {
+    st.true_started = true;
+    st.true_time = t;
+  }
+  if (st.true_started && t >= st.true_time) return g;
+  return g - st.offset;
 }
 
 bool GuardMonitor::crossed(int i, double before, double after) const {

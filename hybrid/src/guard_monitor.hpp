@@ -17,13 +17,15 @@ inline constexpr double kTinyGuard = 1e-150;
 
 /// The guard vector of the current mode, as seen by the root finders.
 ///
-/// At the start of every segment (`arm`), a guard within `rearm_tolerance` of zero that is
-/// not already strictly on the side it is moving to is *masked*: it reports a constant of
-/// the sign of its initial motion s = sign(ġ(t0)) until its true value has sign s (then it
-/// is armed and reports its true value) or until it is more than `rearm_tolerance` on the
-/// other side (a genuine crossing: armed, and the jump is located as the crossing). Masking
-/// is keyed on the time it ended, so evaluations that go back in time during root finding see
-/// the same values.
+/// Re-arming (DESIGN.md failure mode 3). At the start t0 of every segment (`arm`), a guard
+/// with |g(t0)| ≤ `rearm_tolerance` that is not already strictly on the side it moves to is
+/// measured from where it starts:
+///  - at t0 itself it reports s·kTinyGuard, with s = sign(ġ(t0)) (so no root sits at t0);
+///  - after t0 it reports g − g(t0), so leaving the surface in direction s is no crossing,
+///    while returning to the start (a ball reset a rounding error below the floor with a tiny
+///    rebound, even within one integrator step) is one, located where it comes back;
+///  - once g itself has the strict sign s it reports g (keyed on the time that happened, so
+///    evaluations that go back in time during root finding see the same values).
 class GuardMonitor {
  public:
   void configure(const Mode& mode, const SimulatorOptions& options, SolverCounters* counters);
@@ -38,6 +40,13 @@ class GuardMonitor {
   /// True when guard i changed sign from `before` to `after` in its allowed direction.
   [[nodiscard]] bool crossed(int i, double before, double after) const;
 
+  /// True once guard i has been seen farther than `rearm_tolerance` from zero since the
+  /// segment began (or since `forget_band(i)`). A guard that fires again without this is an
+  /// unresolved event: the motion between events is below the tolerance (Zeno, grazing).
+  [[nodiscard]] bool left_band(int i) const { return states_[static_cast<size_t>(i)].left_band; }
+  /// Clears `left_band` for guard i (after a pass-through event of that guard).
+  void forget_band(int i) { states_[static_cast<size_t>(i)].left_band = false; }
+
   [[nodiscard]] int size() const { return static_cast<int>(states_.size()); }
   [[nodiscard]] const Mode& mode() const { return *mode_; }
   [[nodiscard]] const std::string& error() const { return error_; }
@@ -46,15 +55,19 @@ class GuardMonitor {
 
  private:
   struct State {
-    bool masked = false;
-    bool armed = true;
-    double sign = 1.0;
-    double arm_time = 0.0;
+    bool masked = false;        ///< measured from g(t0) (else: true value from the start)
+    double sign = 1.0;          ///< s, the sign of the initial motion
+    double offset = 0.0;        ///< g(t0)
+    bool true_started = false;  ///< reports g itself from true_time on
+    double true_time = 0.0;
+    bool left_band = false;
   };
+  [[nodiscard]] double phased_value(State& st, double t, double g) const;
   [[nodiscard]] double motion_rate(int i, double t0, VecRef x0, VecRef dx0, double g0);
 
   const Mode* mode_ = nullptr;
   double rearm_tolerance_ = 1e-9;
+  double t0_ = 0.0;
   SolverCounters* counters_ = nullptr;
   std::vector<State> states_;
   Vector scratch_;

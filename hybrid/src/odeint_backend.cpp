@@ -4,6 +4,7 @@
 /// stepper's interpolant with the Illinois variant of regula falsi, to CVODE's tolerance
 /// 100·U·(|t| + |h|). Semantics match the CVODE back end (guard.hpp).
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
@@ -29,18 +30,21 @@ using RosenbrockDense =
     odeint::rosenbrock4_dense_output<odeint::rosenbrock4_controller<odeint::rosenbrock4<double>>>;
 
 constexpr double kUnitRoundoff = std::numeric_limits<double>::epsilon();
+constexpr double kHugeDerivative = 1e150;
 
-/// Inverse of the Vandermonde matrix of the nodes s = 0, 1/3, 2/3, 1 (columns: nodes,
-/// rows: monomial coefficients of s^0..s^3), for the cubic fitted through four interpolant
-/// values of one step.
-const Eigen::Matrix4d& inverse_vandermonde() {
-  static const Eigen::Matrix4d inv = [] {
-    Eigen::Matrix4d v;
-    const double s[4] = {0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0};
-    for (int i = 0; i < 4; ++i) {
-      for (int k = 0; k < 4; ++k) v(i, k) = std::pow(s[i], k);
+/// Nodes s ∈ [0, 1] at which a step's interpolant is sampled for storage, and the inverse of
+/// their Vandermonde matrix: the quartic through five values. Both steppers' continuous
+/// extensions are polynomials of degree ≤ 4 in s, so the stored quartic reproduces them.
+constexpr int kStoredNodes = 5;
+using NodeMatrix = Eigen::Matrix<double, kStoredNodes, kStoredNodes>;
+const NodeMatrix& inverse_vandermonde() {
+  static const NodeMatrix inv = [] {
+    NodeMatrix v;
+    for (int i = 0; i < kStoredNodes; ++i) {
+      const double s = static_cast<double>(i) / (kStoredNodes - 1);
+      for (int k = 0; k < kStoredNodes; ++k) v(i, k) = std::pow(s, k);
     }
-    return Eigen::Matrix4d(v.inverse());
+    return NodeMatrix(v.inverse());
   }();
   return inv;
 }
@@ -63,6 +67,8 @@ class OdeintBackend final : public IntegratorBackend {
     state_ = x0;
     rhs_error_.clear();
     guard_failure_ = false;
+    resume_pending_ = false;
+    reached_stop_ = false;
     steps_in_segment_ = 0;
     ng_ = monitor.size();
     g_lo_.resize(static_cast<size_t>(ng_));
@@ -84,8 +90,10 @@ class OdeintBackend final : public IntegratorBackend {
     } else {
       auto stepper =
           odeint::make_dense_output(atol_, options_.rtol, max_dt, odeint::rosenbrock4<double>());
-      UblasVector x(static_cast<size_t>(n_));
+      // Autonomized state [x; t] (see RosenbrockSystem).
+      UblasVector x(static_cast<size_t>(n_ + 1));
       std::copy(x0.data(), x0.data() + n_, x.begin());
+      x[static_cast<size_t>(n_)] = t0;
       dopri_.reset();
       rosenbrock_.emplace(stepper);
       rosenbrock_->initialize(x, t0, dt0);
@@ -95,9 +103,14 @@ class OdeintBackend final : public IntegratorBackend {
   }
 
   StepOutcome step() override {
-    StepOutcome out;
     if (guard_failure_) return failure(StopReason::kNonFinite, monitor_->error());
+    if (resume_pending_) {
+      // Scan the rest of the step that held the last root: [root, step end].
+      resume_pending_ = false;
+      return scan();
+    }
     std::pair<double, double> interval;
+    rhs_error_.clear();
     try {
       if (dopri_) {
         interval = dopri_->do_step(DopriSystem{this});
@@ -105,6 +118,7 @@ class OdeintBackend final : public IntegratorBackend {
         interval = rosenbrock_->do_step(std::make_pair(RosenbrockSystem{this}, RosenbrockJacobian{this}));
       }
     } catch (const odeint::step_adjustment_error& e) {
+      if (!rhs_error_.empty()) return failure(StopReason::kNonFinite, rhs_error_);
       return failure(StopReason::kSolverFailure,
                      std::string("odeint could not adjust the step: ") + e.what());
     } catch (const odeint::no_progress_error& e) {
@@ -115,19 +129,21 @@ class OdeintBackend final : public IntegratorBackend {
     ++steps_in_segment_;
     step_begin_ = interval.first;
     step_end_ = std::min(interval.second, t_stop_);
-    const bool reached_stop = interval.second >= t_stop_;
+    reached_stop_ = interval.second >= t_stop_;
     interpolate(step_end_, work_);
-    if (!rhs_error_.empty() || !work_.allFinite()) {
+    const bool huge = work_.lpNorm<Eigen::Infinity>() > 1e100;
+    if (!work_.allFinite() || (huge && !rhs_error_.empty())) {
       return failure(StopReason::kNonFinite,
                      rhs_error_.empty() ? "odeint produced a non-finite state in mode '" +
                                               mode_->name + "'"
                                         : rhs_error_);
     }
     const double h = step_end_ - step_begin_;
-    if (!reached_stop && (!(h > 0.0) || h < 4.0 * kUnitRoundoff * std::abs(step_end_))) {
+    if (!reached_stop_ && (!(h > 0.0) || h < 4.0 * kUnitRoundoff * std::abs(step_end_))) {
       std::ostringstream msg;
       msg << "odeint step size underflow (h = " << h << ") in mode '" << mode_->name
           << "' at t = " << step_end_;
+      if (!rhs_error_.empty()) return failure(StopReason::kNonFinite, rhs_error_ + " (" + msg.str() + ")");
       return failure(StopReason::kSolverFailure, msg.str());
     }
     if (steps_in_segment_ > options_.max_steps_per_segment) {
@@ -136,7 +152,68 @@ class OdeintBackend final : public IntegratorBackend {
           << mode_->name << "' (t = " << step_end_ << ")";
       return failure(StopReason::kSolverFailure, msg.str());
     }
+    return scan();
+  }
 
+  void resume_after_root() override {
+    // The guards at the root (post-crossing values) become the left end of the rest of the step.
+    step_begin_ = t_;
+    if (ng_ > 0 && !monitor_->evaluate(t_, state_, g_lo_.data())) guard_failure_ = true;
+    resume_pending_ = true;
+  }
+
+  [[nodiscard]] const Vector& state() const override { return state_; }
+
+  void interpolate(double t, VecOut x) override {
+    if (dopri_) {
+      std_scratch_.resize(static_cast<size_t>(n_));
+      dopri_->calc_state(t, std_scratch_);
+      x = Eigen::Map<const Vector>(std_scratch_.data(), n_);
+    } else {
+      ublas_scratch_.resize(static_cast<size_t>(n_ + 1));
+      rosenbrock_->calc_state(t, ublas_scratch_);
+      x = Eigen::Map<const Vector>(&ublas_scratch_[0], n_);
+    }
+  }
+  [[nodiscard]] double step_begin() const override { return step_begin_; }
+  [[nodiscard]] double step_end() const override { return step_end_; }
+
+  /// The quartic through the interpolant at five equally spaced points of the step.
+  [[nodiscard]] StepPolynomial step_polynomial(double t_begin, double t_end) override {
+    StepPolynomial poly;
+    poly.t_begin = t_begin;
+    poly.t_end = t_end;
+    poly.t_ref = step_begin_;
+    const double h = step_end_ - step_begin_;
+    Matrix values(n_, kStoredNodes);
+    Vector xi(n_);
+    for (int i = 0; i < kStoredNodes; ++i) {
+      interpolate(step_begin_ + h * i / (kStoredNodes - 1), xi);
+      values.col(i) = xi;
+    }
+    if (!(h > 0.0)) {
+      poly.coefficients = values.col(0);
+      return poly;
+    }
+    poly.coefficients = values * inverse_vandermonde().transpose();
+    for (int k = 1; k < kStoredNodes; ++k) poly.coefficients.col(k) /= std::pow(h, k);
+    return poly;
+  }
+
+  void rethrow_pending() override {
+    if (pending_) {
+      auto e = pending_;
+      pending_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+ private:
+  /// Looks for guard crossings over [step_begin_, step_end_] (work_ holds the state at
+  /// step_end_) and locates the earliest on the interpolant.
+  StepOutcome scan() {
+    StepOutcome out;
+    interpolate(step_end_, work_);
     if (ng_ > 0) {
       if (!monitor_->evaluate(step_end_, work_, g_hi_.data())) {
         return failure(StopReason::kNonFinite, monitor_->error());
@@ -152,10 +229,7 @@ class OdeintBackend final : public IntegratorBackend {
       if (std::isfinite(t_root)) {
         const double tol = root_tolerance();
         for (int i = 0; i < ng_; ++i) {
-          if (monitor_->crossed(i, g_lo_[static_cast<size_t>(i)], g_hi_[static_cast<size_t>(i)]) &&
-              located_[static_cast<size_t>(i)] <= t_root + tol) {
-            out.roots.push_back(i);
-          }
+          if (located_[static_cast<size_t>(i)] <= t_root + tol) out.roots.push_back(i);
         }
         interpolate(t_root, work_);
         state_ = work_;
@@ -167,60 +241,12 @@ class OdeintBackend final : public IntegratorBackend {
       std::swap(g_lo_, g_hi_);
     }
     state_ = work_;
-    t_ = step_end_;
-    out.t = step_end_;
-    out.kind = reached_stop ? StepOutcome::Kind::kStop : StepOutcome::Kind::kStep;
-    if (reached_stop) t_ = t_stop_;
+    t_ = reached_stop_ ? t_stop_ : step_end_;
+    out.t = t_;
+    out.kind = reached_stop_ ? StepOutcome::Kind::kStop : StepOutcome::Kind::kStep;
     return out;
   }
 
-  [[nodiscard]] const Vector& state() const override { return state_; }
-
-  void interpolate(double t, VecOut x) override {
-    if (dopri_) {
-      std_scratch_.resize(static_cast<size_t>(n_));
-      dopri_->calc_state(t, std_scratch_);
-      x = Eigen::Map<const Vector>(std_scratch_.data(), n_);
-    } else {
-      ublas_scratch_.resize(static_cast<size_t>(n_));
-      rosenbrock_->calc_state(t, ublas_scratch_);
-      x = Eigen::Map<const Vector>(&ublas_scratch_[0], n_);
-    }
-  }
-  [[nodiscard]] double step_begin() const override { return step_begin_; }
-  [[nodiscard]] double step_end() const override { return step_end_; }
-
-  /// A cubic through the interpolant at four equally spaced points of the step.
-  [[nodiscard]] StepPolynomial step_polynomial(double t_begin, double t_end) override {
-    StepPolynomial poly;
-    poly.t_begin = t_begin;
-    poly.t_end = t_end;
-    poly.t_ref = step_begin_;
-    const double h = step_end_ - step_begin_;
-    Matrix values(n_, 4);
-    for (int i = 0; i < 4; ++i) {
-      Vector xi(n_);
-      interpolate(step_begin_ + h * i / 3.0, xi);
-      values.col(i) = xi;
-    }
-    if (!(h > 0.0)) {
-      poly.coefficients = values.col(0);
-      return poly;
-    }
-    poly.coefficients = values * inverse_vandermonde().transpose();
-    for (int k = 1; k < 4; ++k) poly.coefficients.col(k) /= std::pow(h, k);
-    return poly;
-  }
-
-  void rethrow_pending() override {
-    if (pending_) {
-      auto e = pending_;
-      pending_ = nullptr;
-      std::rethrow_exception(e);
-    }
-  }
-
- private:
   StepOutcome failure(StopReason reason, std::string message) {
     StepOutcome out;
     out.kind = StepOutcome::Kind::kFailure;
@@ -268,6 +294,10 @@ class OdeintBackend final : public IntegratorBackend {
     return b;
   }
 
+  /// Evaluates the flow. A non-finite derivative (or a callback exception) is recorded and
+  /// replaced by huge finite values, so that odeint's error estimate rejects the trial step
+  /// and shrinks it — the analogue of CVODE's recoverable error return. Only when the
+  /// stepper then fails, or an accepted state is non-finite, does the run stop.
   void eval_rhs(double t, const double* x, double* dx) {
     ++counters_.rhs_evaluations;
     Eigen::Map<const Vector> xm(x, n_);
@@ -276,12 +306,18 @@ class OdeintBackend final : public IntegratorBackend {
       mode_->flow.rhs(t, xm, dxm);
     } catch (...) {
       if (!pending_) pending_ = std::current_exception();
-      dxm.setConstant(std::numeric_limits<double>::quiet_NaN());
+      dxm.setZero();
+      return;
     }
-    if (!dxm.allFinite() && rhs_error_.empty()) {
-      std::ostringstream msg;
-      msg << "flow of mode '" << mode_->name << "' returned a non-finite derivative at t = " << t;
-      rhs_error_ = msg.str();
+    if (!dxm.allFinite()) {
+      if (rhs_error_.empty()) {
+        std::ostringstream msg;
+        msg << "flow of mode '" << mode_->name << "' returned a non-finite derivative at t = " << t;
+        rhs_error_ = msg.str();
+      }
+      for (int i = 0; i < n_; ++i) {
+        if (!std::isfinite(dxm[i])) dxm[i] = kHugeDerivative;
+      }
     }
   }
 
@@ -293,22 +329,30 @@ class OdeintBackend final : public IntegratorBackend {
       self->eval_rhs(t, x.data(), dx.data());
     }
   };
+  /// The Rosenbrock stepper integrates the autonomized system d/dt [x; τ] = [f(τ, x); 1]:
+  /// odeint 1.74's rosenbrock4 loses accuracy on non-autonomous flows even with an exact
+  /// ∂f/∂t (measured: x' = cos t, rtol 1e-6 gives a 7e-4 error at t = 3.2; autonomized,
+  /// below 1e-8), so time enters as a state with ∂f/∂τ in the Jacobian and dfdt = 0.
   struct RosenbrockSystem {
     OdeintBackend* self;
-    void operator()(const UblasVector& x, UblasVector& dx, double t) const {
+    void operator()(const UblasVector& x, UblasVector& dx, double) const {
+      const size_t n = x.size() - 1;
       dx.resize(x.size());
-      self->eval_rhs(t, &x[0], &dx[0]);
+      self->eval_rhs(x[n], &x[0], &dx[0]);
+      dx[n] = 1.0;
     }
   };
-  /// ∂f/∂x from the flow (or forward differences) and ∂f/∂t by a forward difference.
+  /// ∂f/∂x from the flow (or forward differences) and ∂f/∂τ by a forward difference.
   struct RosenbrockJacobian {
     OdeintBackend* self;
-    void operator()(const UblasVector& x, UblasMatrix& J, double t, UblasVector& dfdt) const {
-      self->eval_jacobian(x, J, t, dfdt);
+    void operator()(const UblasVector& x, UblasMatrix& J, double, UblasVector& dfdt) const {
+      self->eval_jacobian(x, J, dfdt);
     }
   };
 
-  void eval_jacobian(const UblasVector& x, UblasMatrix& J, double t, UblasVector& dfdt) {
+  void eval_jacobian(const UblasVector& x, UblasMatrix& J, UblasVector& dfdt) {
+    const auto n = static_cast<size_t>(n_);
+    const double t = x[n];
     Eigen::Map<const Vector> xm(&x[0], n_);
     Vector f0(n_);
     eval_rhs(t, &x[0], f0.data());
@@ -331,15 +375,23 @@ class OdeintBackend final : public IntegratorBackend {
         xp[j] = xm[j];
       }
     }
-    J.resize(static_cast<size_t>(n_), static_cast<size_t>(n_));
-    for (int i = 0; i < n_; ++i) {
-      for (int j = 0; j < n_; ++j) J(static_cast<size_t>(i), static_cast<size_t>(j)) = jac_(i, j);
-    }
     const double ht = std::sqrt(kUnitRoundoff) * std::max(1.0, std::abs(t));
     Vector ft(n_);
     eval_rhs(t + ht, &x[0], ft.data());
-    dfdt.resize(static_cast<size_t>(n_));
-    for (int i = 0; i < n_; ++i) dfdt[static_cast<size_t>(i)] = (ft[i] - f0[i]) / ht;
+    J.resize(n + 1, n + 1);
+    for (size_t i = 0; i <= n; ++i) {
+      for (size_t j = 0; j <= n; ++j) {
+        if (i == n) {
+          J(i, j) = 0.0;
+        } else if (j == n) {
+          J(i, j) = (ft[static_cast<Eigen::Index>(i)] - f0[static_cast<Eigen::Index>(i)]) / ht;
+        } else {
+          J(i, j) = jac_(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+        }
+      }
+    }
+    dfdt.resize(n + 1);
+    for (size_t i = 0; i <= n; ++i) dfdt[i] = 0.0;
   }
 
   const SimulatorOptions& options_;
@@ -355,6 +407,8 @@ class OdeintBackend final : public IntegratorBackend {
   double step_end_ = 0.0;
   long steps_in_segment_ = 0;
   bool guard_failure_ = false;
+  bool resume_pending_ = false;
+  bool reached_stop_ = false;
   std::optional<DopriDense> dopri_;
   std::optional<RosenbrockDense> rosenbrock_;
   Vector state_;

@@ -55,6 +55,7 @@ void SimulatorOptions::validate() const {
   if (max_events < 0) misuse(msg.str() + "max_events must be >= 0");
   if (!nonneg_finite(zeno_min_interval)) misuse(msg.str() + "zeno_min_interval must be >= 0");
   if (zeno_event_count < 1) misuse(msg.str() + "zeno_event_count must be >= 1");
+  if (zeno_unresolved_count < 1) misuse(msg.str() + "zeno_unresolved_count must be >= 1");
   if (!nonneg_finite(simultaneity_tolerance)) misuse(msg.str() + "simultaneity_tolerance must be >= 0");
   if (!nonneg_finite(rearm_tolerance)) misuse(msg.str() + "rearm_tolerance must be >= 0");
   if (backend == Backend::kCvode && linear_solver == LinearSolver::kBanded &&
@@ -160,6 +161,8 @@ SimulationResult Simulator::Impl::run(int mode_index, double t0, const Vector& x
   const double end_tolerance = 16.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_end));
   double last_event_time = -std::numeric_limits<double>::infinity();
   int short_intervals = 0;
+  int unresolved_events = 0;
+  bool restart = true;  // false after a pass-through event: the integration just continues
   auto finish = [&](StopReason reason, double time, std::string message) {
     result.status = SimulationStatus{reason, time, std::move(message)};
     result.final_mode = m;
@@ -178,19 +181,23 @@ SimulationResult Simulator::Impl::run(int mode_index, double t0, const Vector& x
       finish(StopReason::kEndTime, t_end, "reached the end time");
       break;
     }
-    Vector dx0(mode.dimension);
-    ++counters.rhs_evaluations;
-    mode.flow.rhs(t, x, dx0);
-    if (!dx0.allFinite()) {
-      traj.segments.push_back(std::move(seg));
-      std::ostringstream msg;
-      msg << "flow of mode '" << mode.name << "' returned a non-finite derivative at t = " << t;
-      finish(StopReason::kNonFinite, t, msg.str());
-      break;
+    if (restart) {
+      Vector dx0(mode.dimension);
+      ++counters.rhs_evaluations;
+      mode.flow.rhs(t, x, dx0);
+      if (!dx0.allFinite()) {
+        traj.segments.push_back(std::move(seg));
+        std::ostringstream msg;
+        msg << "flow of mode '" << mode.name << "' returned a non-finite derivative at t = " << t;
+        finish(StopReason::kNonFinite, t, msg.str());
+        break;
+      }
+      monitor.configure(mode, options, &counters);
+      monitor.arm(t, x, dx0);
+      backend->start(m, mode, t, x, t_end, monitor);
+    } else {
+      backend->resume_after_root();
     }
-    monitor.configure(mode, options, &counters);
-    monitor.arm(t, x, dx0);
-    backend->start(m, mode, t, x, t_end, monitor);
 
     detail::StepOutcome out;
     double t_prev = t;
@@ -251,13 +258,28 @@ SimulationResult Simulator::Impl::run(int mode_index, double t0, const Vector& x
     }
     m = event.mode_after;
     x = event.state_after;
+    // A lone crossing of a guard without reset that stays in its mode changes nothing: the
+    // integration goes on without a restart (CVODE keeps its order and step; this is how
+    // SUNDIALS' own examples treat roots, and what Poincaré sections without resets need).
+    restart = guard.reset || event.mode_after != event.mode_before || guard.terminal ||
+              event.crossing_guards.size() != 1;
 
     short_intervals = (t_event - last_event_time < options.zeno_min_interval) ? short_intervals + 1 : 0;
     last_event_time = t_event;
+    unresolved_events = monitor.left_band(event.guard) ? 0 : unresolved_events + 1;
+    if (!restart) monitor.forget_band(event.guard);
     if (short_intervals >= options.zeno_event_count) {
       std::ostringstream msg;
       msg << "Zeno behaviour: " << short_intervals + 1 << " events of guard '" << guard.name
           << "' and others less than " << options.zeno_min_interval << " s apart, at t = " << t_event;
+      finish(StopReason::kZeno, t_event, msg.str());
+      break;
+    }
+    if (unresolved_events >= options.zeno_unresolved_count) {
+      std::ostringstream msg;
+      msg << "Zeno behaviour: guard '" << guard.name << "' fired " << unresolved_events
+          << " times in a row without moving more than rearm_tolerance = " << options.rearm_tolerance
+          << " away from zero between events (accumulating events), at t = " << t_event;
       finish(StopReason::kZeno, t_event, msg.str());
       break;
     }

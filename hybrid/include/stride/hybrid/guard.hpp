@@ -26,7 +26,9 @@ enum class Crossing {
 /// - right after a reset (or at t0) a guard sitting at zero, or within
 ///   `SimulatorOptions::rearm_tolerance` on the wrong side, is not fired: it is re-armed
 ///   once it takes the sign of its initial motion;
-/// - a terminal guard ends the run after its (optional) reset.
+/// - a terminal guard ends the run after its (optional) reset;
+/// - a lone crossing of a guard with no reset and no mode change is logged without
+///   restarting the integrator (a pure observation, e.g. a Poincaré section).
 ///
 /// The optional derivatives feed saltation matrices in the analysis layer.
 struct Guard {

@@ -58,6 +58,11 @@ struct SimulatorOptions {
   /// `zeno_min_interval` (seconds) to the previous one stop the run with kZeno.
   double zeno_min_interval = 1e-9;
   int zeno_event_count = 8;
+  /// Zeno detection, second rule: `zeno_unresolved_count` consecutive events whose guard never
+  /// got farther than `rearm_tolerance` from zero since the previous event (the motion between
+  /// events is below what the tolerances resolve; e.g. a ball bouncing lower than 1 nm) stop
+  /// the run with kZeno — before integration error can carry the state through the guard.
+  int zeno_unresolved_count = 3;
   /// Guards whose crossings lie within this time (times max(1, |t|)) of the first located
   /// crossing are reported as simultaneous.
   double simultaneity_tolerance = 1e-10;

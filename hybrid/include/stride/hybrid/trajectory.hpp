@@ -11,7 +11,8 @@ namespace stride::hybrid {
 
 /// The interpolant of one integrator step: x(t) = Σ_k coefficients.col(k) · (t − t_ref)^k for
 /// t in [t_begin, t_end]. CVODE steps store the Nordsieck polynomial of the step (exactly
-/// CVODE's own dense output); odeint steps store a cubic Hermite interpolant.
+/// CVODE's own dense output); odeint steps store the quartic through five points of the
+/// stepper's continuous extension (which it reproduces: both extensions have degree ≤ 4).
 struct StepPolynomial {
   double t_begin = 0.0;
   double t_end = 0.0;
