@@ -6,7 +6,8 @@
 namespace stride::analysis {
 
 std::vector<TrajectorySample> sample_trajectory(const hybrid::HybridTrajectory& trajectory, double dt) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("sample_trajectory: dt must be positive");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument("sample_trajectory: dt must be positive");
   if (trajectory.segments.empty()) throw std::invalid_argument("sample_trajectory: empty trajectory");
   std::vector<TrajectorySample> rows;
   const double t0 = trajectory.t_begin();

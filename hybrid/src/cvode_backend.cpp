@@ -78,9 +78,10 @@ std::string flag_name(int flag) {
 
 class CvodeBackend final : public IntegratorBackend {
  public:
-  CvodeBackend(const HybridSystem& system, const SimulatorOptions& options,
-               SolverCounters& counters)
-      : system_(system), options_(options), counters_(counters),
+  CvodeBackend(const HybridSystem& system, const SimulatorOptions& options, SolverCounters& counters)
+      : system_(system),
+        options_(options),
+        counters_(counters),
         modes_(static_cast<size_t>(system.num_modes())) {}
 
   void start(int mode_index, const Mode& mode, double t0, const Vector& x0, double t_stop,
@@ -98,8 +99,7 @@ class CvodeBackend final : public IntegratorBackend {
     current_ = slot.get();
     check(CVodeSetStopTime(current_->mem, t_stop), "CVodeSetStopTime");
     if (!mode.guards.empty()) {
-      check(CVodeSetRootDirection(current_->mem, current_->directions.data()),
-            "CVodeSetRootDirection");
+      check(CVodeSetRootDirection(current_->mem, current_->directions.data()), "CVodeSetRootDirection");
     }
     state_ = x0;
     t_ = t0;
@@ -203,8 +203,7 @@ class CvodeBackend final : public IntegratorBackend {
     for (int k = 0; k <= q; ++k) {
       if (k > 0) factorial *= k;
       check(CVodeGetDky(current_->mem, step_end_, k, current_->work), "CVodeGetDky");
-      poly.coefficients.col(k) =
-          Eigen::Map<const Vector>(N_VGetArrayPointer(current_->work), n_) / factorial;
+      poly.coefficients.col(k) = Eigen::Map<const Vector>(N_VGetArrayPointer(current_->work), n_) / factorial;
     }
     return poly;
   }
@@ -224,12 +223,11 @@ class CvodeBackend final : public IntegratorBackend {
   static int root_callback(realtype t, N_Vector y, realtype* gout, void* data) {
     return static_cast<CvodeBackend*>(data)->eval_roots(t, y, gout);
   }
-  static int jac_callback(realtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix jac, void* data,
-                          N_Vector /*t1*/, N_Vector /*t2*/, N_Vector /*t3*/) {
+  static int jac_callback(realtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix jac, void* data, N_Vector /*t1*/,
+                          N_Vector /*t2*/, N_Vector /*t3*/) {
     return static_cast<CvodeBackend*>(data)->eval_jacobian(t, y, jac);
   }
-  static void error_callback(int /*code*/, const char* module, const char* function, char* msg,
-                             void* data) {
+  static void error_callback(int /*code*/, const char* module, const char* function, char* msg, void* data) {
     auto* self = static_cast<CvodeBackend*>(data);
     self->last_error_ = std::string(module) + "::" + function + ": " + msg;
   }
@@ -379,19 +377,21 @@ class CvodeBackend final : public IntegratorBackend {
         break;
       case LinearSolver::kKlu: {
         if (!flow.has_sparsity() || (!flow.sparse_jacobian && !flow.jacobian)) {
-          throw std::invalid_argument("the KLU linear solver needs Flow::sparsity and a Jacobian "
-                                      "(sparse_jacobian or jacobian) in mode '" + mode.name + "'");
+          throw std::invalid_argument(
+              "the KLU linear solver needs Flow::sparsity and a Jacobian "
+              "(sparse_jacobian or jacobian) in mode '" +
+              mode.name + "'");
         }
         if (flow.sparsity.rows() != n || flow.sparsity.cols() != n) {
           std::ostringstream msg;
-          msg << "Flow::sparsity of mode '" << mode.name << "': expected " << n << "x" << n
-              << ", got " << flow.sparsity.rows() << "x" << flow.sparsity.cols();
+          msg << "Flow::sparsity of mode '" << mode.name << "': expected " << n << "x" << n << ", got "
+              << flow.sparsity.rows() << "x" << flow.sparsity.cols();
           throw std::invalid_argument(msg.str());
         }
         m.sparse_scratch = flow.sparsity;
         m.sparse_scratch.makeCompressed();
-        m.matrix = SUNSparseMatrix(n, n, std::max<Eigen::Index>(1, m.sparse_scratch.nonZeros()),
-                                   CSC_MAT, ctx);
+        m.matrix =
+            SUNSparseMatrix(n, n, std::max<Eigen::Index>(1, m.sparse_scratch.nonZeros()), CSC_MAT, ctx);
         m.linear_solver = SUNLinSol_KLU(m.y, m.matrix, ctx);
         break;
       }
@@ -415,9 +415,7 @@ class CvodeBackend final : public IntegratorBackend {
   void copy_in(const Vector& v, N_Vector nv) const {
     Eigen::Map<Vector>(N_VGetArrayPointer(nv), v.size()) = v;
   }
-  void copy_out(N_Vector nv, Vector& v) const {
-    v = Eigen::Map<const Vector>(N_VGetArrayPointer(nv), n_);
-  }
+  void copy_out(N_Vector nv, Vector& v) const { v = Eigen::Map<const Vector>(N_VGetArrayPointer(nv), n_); }
 
   const HybridSystem& system_;
   const SimulatorOptions& options_;

@@ -16,8 +16,7 @@ double underflow_safe(double g) {
 
 }  // namespace
 
-void GuardMonitor::configure(const Mode& mode, const SimulatorOptions& options,
-                             SolverCounters* counters) {
+void GuardMonitor::configure(const Mode& mode, const SimulatorOptions& options, SolverCounters* counters) {
   mode_ = &mode;
   rearm_tolerance_ = options.rearm_tolerance;
   counters_ = counters;
@@ -36,8 +35,7 @@ double GuardMonitor::motion_rate(int i, double t0, VecRef x0, VecRef dx0, double
     return rate;
   }
   // Forward difference along the flow: ġ ≈ (g(t0 + h, x0 + h f) − g(t0, x0)) / h.
-  const double h = 1e-7 * std::max(1.0, std::abs(t0)) /
-                   std::max(1.0, dx0.lpNorm<Eigen::Infinity>());
+  const double h = 1e-7 * std::max(1.0, std::abs(t0)) / std::max(1.0, dx0.lpNorm<Eigen::Infinity>());
   scratch_ = x0 + h * dx0;
   return (guard.function(t0 + h, scratch_) - g0) / h;
 }
@@ -71,8 +69,7 @@ bool GuardMonitor::evaluate(double t, VecRef x, double* out) {
     const double g = guard.function(t, x);
     if (!std::isfinite(g)) {
       std::ostringstream msg;
-      msg << "guard '" << guard.name << "' of mode '" << mode_->name << "' returned " << g
-          << " at t = " << t;
+      msg << "guard '" << guard.name << "' of mode '" << mode_->name << "' returned " << g << " at t = " << t;
       error_ = msg.str();
       return false;
     }

@@ -19,8 +19,7 @@ HybridSystem::HybridSystem(std::vector<Mode> modes) : modes_(std::move(modes)) {
     if (mode.name.empty()) fail("mode " + std::to_string(m) + " has an empty name");
     if (!index.emplace(mode.name, m).second) fail("two modes are called '" + mode.name + "'");
     if (mode.dimension <= 0) {
-      fail("mode '" + mode.name + "': expected a positive dimension, got " +
-           std::to_string(mode.dimension));
+      fail("mode '" + mode.name + "': expected a positive dimension, got " + std::to_string(mode.dimension));
     }
     if (!mode.flow.rhs) fail("mode '" + mode.name + "' has no flow (Flow::rhs is empty)");
   }

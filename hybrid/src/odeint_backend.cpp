@@ -10,8 +10,8 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <sstream>
 #include <optional>
+#include <sstream>
 #include <vector>
 
 #include "backend.hpp"
@@ -24,8 +24,8 @@ using UblasVector = boost::numeric::ublas::vector<double>;
 using UblasMatrix = boost::numeric::ublas::matrix<double>;
 using StdVector = std::vector<double>;
 
-using DopriDense = odeint::dense_output_runge_kutta<
-    odeint::controlled_runge_kutta<odeint::runge_kutta_dopri5<StdVector>>>;
+using DopriDense =
+    odeint::dense_output_runge_kutta<odeint::controlled_runge_kutta<odeint::runge_kutta_dopri5<StdVector>>>;
 using RosenbrockDense =
     odeint::rosenbrock4_dense_output<odeint::rosenbrock4_controller<odeint::rosenbrock4<double>>>;
 
@@ -76,20 +76,19 @@ class OdeintBackend final : public IntegratorBackend {
     g_tmp_.resize(static_cast<size_t>(ng_));
     work_.resize(n_);
     dx_.resize(n_);
-    double dt0 = options_.initial_step > 0.0 ? options_.initial_step
-                                             : 1e-6 * std::max(1e-3, std::abs(t_stop - t0));
+    double dt0 =
+        options_.initial_step > 0.0 ? options_.initial_step : 1e-6 * std::max(1e-3, std::abs(t_stop - t0));
     if (options_.max_step > 0.0) dt0 = std::min(dt0, options_.max_step);
     const double max_dt = options_.max_step > 0.0 ? options_.max_step : 0.0;
     if (options_.odeint_stepper == OdeintStepper::kDormandPrince5) {
-      auto stepper = odeint::make_dense_output(atol_, options_.rtol, max_dt,
-                                               odeint::runge_kutta_dopri5<StdVector>());
+      auto stepper =
+          odeint::make_dense_output(atol_, options_.rtol, max_dt, odeint::runge_kutta_dopri5<StdVector>());
       StdVector x(x0.data(), x0.data() + n_);
       rosenbrock_.reset();
       dopri_.emplace(stepper);
       dopri_->initialize(x, t0, dt0);
     } else {
-      auto stepper =
-          odeint::make_dense_output(atol_, options_.rtol, max_dt, odeint::rosenbrock4<double>());
+      auto stepper = odeint::make_dense_output(atol_, options_.rtol, max_dt, odeint::rosenbrock4<double>());
       // Autonomized state [x; t] (see RosenbrockSystem).
       UblasVector x(static_cast<size_t>(n_ + 1));
       std::copy(x0.data(), x0.data() + n_, x.begin());
@@ -134,8 +133,7 @@ class OdeintBackend final : public IntegratorBackend {
     const bool huge = work_.lpNorm<Eigen::Infinity>() > 1e100;
     if (!work_.allFinite() || (huge && !rhs_error_.empty())) {
       return failure(StopReason::kNonFinite,
-                     rhs_error_.empty() ? "odeint produced a non-finite state in mode '" +
-                                              mode_->name + "'"
+                     rhs_error_.empty() ? "odeint produced a non-finite state in mode '" + mode_->name + "'"
                                         : rhs_error_);
     }
     const double h = step_end_ - step_begin_;
@@ -148,8 +146,8 @@ class OdeintBackend final : public IntegratorBackend {
     }
     if (steps_in_segment_ > options_.max_steps_per_segment) {
       std::ostringstream msg;
-      msg << "odeint took more than " << options_.max_steps_per_segment << " steps in mode '"
-          << mode_->name << "' (t = " << step_end_ << ")";
+      msg << "odeint took more than " << options_.max_steps_per_segment << " steps in mode '" << mode_->name
+          << "' (t = " << step_end_ << ")";
       return failure(StopReason::kSolverFailure, msg.str());
     }
     return scan();

@@ -44,8 +44,10 @@ void SimulatorOptions::validate() const {
   auto nonneg_finite = [](double v) { return std::isfinite(v) && v >= 0.0; };
   std::ostringstream msg;
   msg << "SimulatorOptions: ";
-  if (!positive_finite(rtol)) misuse(msg.str() + "rtol must be positive and finite, got " + std::to_string(rtol));
-  if (!nonneg_finite(atol)) misuse(msg.str() + "atol must be non-negative and finite, got " + std::to_string(atol));
+  if (!positive_finite(rtol))
+    misuse(msg.str() + "rtol must be positive and finite, got " + std::to_string(rtol));
+  if (!nonneg_finite(atol))
+    misuse(msg.str() + "atol must be non-negative and finite, got " + std::to_string(atol));
   if (atol_vector.size() > 0 && (!atol_vector.allFinite() || atol_vector.minCoeff() < 0.0)) {
     misuse(msg.str() + "atol_vector entries must be non-negative and finite");
   }
@@ -79,9 +81,8 @@ struct Simulator::Impl {
       : system(std::move(sys)), options(std::move(opts)) {
     if (!system) misuse("Simulator: the system is null");
     options.validate();
-    backend = options.backend == Backend::kCvode
-                  ? detail::make_cvode_backend(*system, options, counters)
-                  : detail::make_odeint_backend(*system, options, counters);
+    backend = options.backend == Backend::kCvode ? detail::make_cvode_backend(*system, options, counters)
+                                                 : detail::make_odeint_backend(*system, options, counters);
   }
 
   /// Every guard that crosses within the simultaneity window around t_event, taken first.
@@ -204,8 +205,7 @@ SimulationResult Simulator::Impl::run(int mode_index, double t0, const Vector& x
     while (true) {
       out = backend->step();
       backend->rethrow_pending();
-      if (out.kind != detail::StepOutcome::Kind::kFailure && options.record_dense_output &&
-          out.t > t_prev) {
+      if (out.kind != detail::StepOutcome::Kind::kFailure && options.record_dense_output && out.t > t_prev) {
         seg.steps.push_back(backend->step_polynomial(t_prev, out.t));
       }
       if (out.kind != detail::StepOutcome::Kind::kStep) break;

@@ -15,8 +15,8 @@ ModelInfo bouncing_ball_info() {
   info.name = "classic.bouncing_ball";
   info.description = "ball dropped onto a rigid floor with restitution e (states: height, velocity)";
   const BouncingBallParams d;
-  info.defaults = {{"gravity", d.gravity}, {"restitution", d.restitution}, {"height", d.height},
-                   {"velocity", d.velocity}};
+  info.defaults = {
+      {"gravity", d.gravity}, {"restitution", d.restitution}, {"height", d.height}, {"velocity", d.velocity}};
   info.make = [](const ParameterSet& p) {
     BouncingBallParams params;
     params.gravity = p.at("gravity");
@@ -38,16 +38,21 @@ ModelInfo impact_chain_info() {
   info.name = "classic.impact_chain";
   info.description = "chain of N impacting, anchored, coupled oscillators (Newton's cradle), sparse";
   const ImpactChainParams d;
-  info.defaults = {{"balls", d.balls},         {"mass", d.mass},
-                   {"k_anchor", d.k_anchor},   {"k_coupling", d.k_coupling},
-                   {"damping", d.damping},     {"restitution", d.restitution},
-                   {"gap", d.gap},             {"kick", d.kick},
+  info.defaults = {{"balls", d.balls},
+                   {"mass", d.mass},
+                   {"k_anchor", d.k_anchor},
+                   {"k_coupling", d.k_coupling},
+                   {"damping", d.damping},
+                   {"restitution", d.restitution},
+                   {"gap", d.gap},
+                   {"kick", d.kick},
                    {"amplitude", d.amplitude}};
   info.make = [](const ParameterSet& p) {
     ImpactChainParams params;
     const double balls = p.at("balls");
     if (balls != std::floor(balls) || balls < 2 || balls > 1e6) {
-      throw std::invalid_argument("impact chain: 'balls' must be an integer >= 2, got " + std::to_string(balls));
+      throw std::invalid_argument("impact chain: 'balls' must be an integer >= 2, got " +
+                                  std::to_string(balls));
     }
     params.balls = static_cast<int>(balls);
     params.mass = p.at("mass");

@@ -1,9 +1,10 @@
 // Sampling a trajectory into rows: uniform grid plus pre/post rows at each event.
+#include "stride/analysis/sampling.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "stride/analysis/sampling.hpp"
 #include "stride/hybrid/simulator.hpp"
 #include "stride/models/classic/bouncing_ball.hpp"
 

@@ -17,6 +17,7 @@ int main() {
     std::puts("consumer: wrong first impact");
     return 1;
   }
-  std::printf("consumer: first impact at %.10f s (expected %.10f)\n", result.trajectory.events[0].time, expected);
+  std::printf("consumer: first impact at %.10f s (expected %.10f)\n", result.trajectory.events[0].time,
+              expected);
   return 0;
 }

@@ -1,10 +1,11 @@
 // Event semantics 1 and 2 (issue #2): the bouncing ball against its analytic impact times,
 // many bounces, and Zeno accumulation — on every back end.
+#include "stride/models/classic/bouncing_ball.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "stride/models/classic/bouncing_ball.hpp"
 #include "test_support.hpp"
 
 namespace stride::testing {
@@ -24,7 +25,8 @@ double energy(const BouncingBallParams& p, const hybrid::Vector& x) {
 TEST_P(BouncingBall, ImpactTimesMatchAnalyticAtTightTolerance) {
   BouncingBallParams p;  // h = 1 m at rest, g = 9.81, e = 0.8
   hybrid::Simulator sim(models::make_bouncing_ball(p), options_for(GetParam(), 1e-12, 1e-15));
-  const double t_end = 0.5 * (models::bouncing_ball_impact_time(p, 40) + models::bouncing_ball_impact_time(p, 41));
+  const double t_end =
+      0.5 * (models::bouncing_ball_impact_time(p, 40) + models::bouncing_ball_impact_time(p, 41));
   const auto r = sim.run("flight", 0.0, models::bouncing_ball_initial_state(p), t_end);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   ASSERT_EQ(r.trajectory.events.size(), 40u);
@@ -72,7 +74,8 @@ TEST_P(BouncingBall, ThousandBouncesAllDetected) {
   BouncingBallParams p;
   p.restitution = 0.995;
   hybrid::Simulator sim(models::make_bouncing_ball(p), options_for(GetParam(), 1e-12, 1e-14));
-  const double t_end = 0.5 * (models::bouncing_ball_impact_time(p, 1000) + models::bouncing_ball_impact_time(p, 1001));
+  const double t_end =
+      0.5 * (models::bouncing_ball_impact_time(p, 1000) + models::bouncing_ball_impact_time(p, 1001));
   const auto r = sim.run("flight", 0.0, models::bouncing_ball_initial_state(p), t_end);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   ASSERT_EQ(r.trajectory.events.size(), 1000u);

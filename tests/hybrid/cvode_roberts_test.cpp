@@ -58,7 +58,7 @@ void check(const hybrid::SimulatorOptions& options) {
   const auto& e = r.trajectory.events;
   EXPECT_EQ(e[0].guard_name, "y3_high");  // rootsfound[] = 0 1
   expect_printed(e[0].time, 2.6391e-01);
-  EXPECT_EQ(e[1].guard_name, "y1_low");   // rootsfound[] = -1 0
+  EXPECT_EQ(e[1].guard_name, "y1_low");  // rootsfound[] = -1 0
   expect_printed(e[1].time, 2.0790e+07);
   // y at the first root, as printed: 9.899653e-01 3.470564e-05 1.000000e-02.
   EXPECT_NEAR(e[0].state_before[0], 9.899653e-01, 5e-6);

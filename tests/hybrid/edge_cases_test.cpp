@@ -57,9 +57,10 @@ TEST_P(EdgeCases, GuardZeroAtStartDoesNotFireAtStart) {
 }
 
 TEST_P(EdgeCases, FlowReturningNaNGivesNonFiniteStatus) {
-  auto sys = one_mode(1, [](double t, VecRef, VecOut dx) {
-    dx[0] = t > 0.5 ? std::numeric_limits<double>::quiet_NaN() : 1.0;
-  }, {});
+  auto sys = one_mode(
+      1,
+      [](double t, VecRef, VecOut dx) { dx[0] = t > 0.5 ? std::numeric_limits<double>::quiet_NaN() : 1.0; },
+      {});
   hybrid::Simulator sim(sys, options_for(GetParam()));
   const auto r = sim.run(0, 0.0, hybrid::Vector::Zero(1), 1.0);
   EXPECT_EQ(r.status.reason, StopReason::kNonFinite) << r.status.message;
@@ -117,10 +118,12 @@ TEST_P(EdgeCases, WrongInitialDimensionAndNaNStateThrow) {
 
 // A user exception inside the integrator's callbacks propagates unchanged (not through C).
 TEST_P(EdgeCases, ExceptionFromFlowPropagates) {
-  auto sys = one_mode(1, [](double t, VecRef, VecOut dx) {
-    if (t > 0.3) throw std::runtime_error("model bug");
-    dx[0] = 1.0;
-  }, {});
+  auto sys = one_mode(1,
+                      [](double t, VecRef, VecOut dx) {
+                        if (t > 0.3) throw std::runtime_error("model bug");
+                        dx[0] = 1.0;
+                      },
+                      {});
   hybrid::Simulator sim(sys, options_for(GetParam()));
   EXPECT_THROW((void)sim.run(0, 0.0, hybrid::Vector::Zero(1), 1.0), std::runtime_error);
   // The simulator remains usable afterwards.

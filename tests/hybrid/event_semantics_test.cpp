@@ -85,7 +85,9 @@ void check_rearm(const BackendCase& c, RearmCase rc) {
 TEST_P(EventSemantics, RearmAfterResetExactlyZero) { check_rearm(GetParam(), {0.0, Crossing::kEither}); }
 TEST_P(EventSemantics, RearmAfterResetSlightlyBelow) { check_rearm(GetParam(), {-1e-16, Crossing::kEither}); }
 TEST_P(EventSemantics, RearmAfterResetSlightlyAbove) { check_rearm(GetParam(), {1e-16, Crossing::kEither}); }
-TEST_P(EventSemantics, RearmFallingGuardSlightlyBelow) { check_rearm(GetParam(), {-1e-16, Crossing::kFalling}); }
+TEST_P(EventSemantics, RearmFallingGuardSlightlyBelow) {
+  check_rearm(GetParam(), {-1e-16, Crossing::kFalling});
+}
 
 // ẋ = −1 from x = 1: two terminal guards; returns the event.
 hybrid::EventRecord simultaneous(const BackendCase& c, double shift, int priority_a, int priority_b) {

@@ -1,11 +1,12 @@
 // Port-Hamiltonian flows (issue #2): a driven, damped oscillator m q̈ + c q̇ + k q = u(t) in
 // the form ẋ = (J − R)∇H + B u closes its energy balance H(t) − H(0) = ∫(yᵀu − ∇HᵀR∇H)dt.
+#include "stride/hybrid/port_hamiltonian.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
-#include "stride/hybrid/port_hamiltonian.hpp"
 #include "test_support.hpp"
 
 namespace stride::testing {
@@ -62,9 +63,9 @@ TEST_P(PortHamiltonian, FlowIsTheNewtonianOscillator) {
   hybrid::Vector dx(2);
   ph.evaluate(0.4, x, dx);
   const double u = 3.0 * std::sin(2.3 * 0.4);
-  EXPECT_NEAR(dx[0], -0.2 / kMass, 1e-15);                                    // q̇ = p/m
+  EXPECT_NEAR(dx[0], -0.2 / kMass, 1e-15);                                       // q̇ = p/m
   EXPECT_NEAR(dx[1], -kStiffness * 0.3 - kDamping * (-0.2 / kMass) + u, 1e-14);  // ṗ = −kq − cq̇ + u
-  EXPECT_NEAR(ph.output(0.4, x)[0], -0.2 / kMass, 1e-15);                     // y = q̇
+  EXPECT_NEAR(ph.output(0.4, x)[0], -0.2 / kMass, 1e-15);                        // y = q̇
   EXPECT_NEAR(ph.port_power(0.4, x), u * (-0.2 / kMass), 1e-14);
   EXPECT_NEAR(ph.dissipated_power(0.4, x), kDamping * 0.01, 1e-15);
 }

@@ -1,17 +1,19 @@
 // The impacting chain (issue #2, large sparse models): KLU, banded and dense CVODE and the
 // odeint Rosenbrock back end follow the same trajectory through the same impacts.
+#include "stride/models/classic/impact_chain.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "hybrid/test_support.hpp"
-#include "stride/models/classic/impact_chain.hpp"
 #include "stride/models/registry.hpp"
 
 namespace stride::testing {
 namespace {
 
-hybrid::SimulationResult run_chain(const models::ImpactChainParams& p, hybrid::SimulatorOptions o, double t_end) {
+hybrid::SimulationResult run_chain(const models::ImpactChainParams& p, hybrid::SimulatorOptions o,
+                                   double t_end) {
   hybrid::Simulator sim(models::make_impact_chain(p), o);
   return sim.run(0, 0.0, models::impact_chain_initial_state(p), t_end);
 }
@@ -75,7 +77,8 @@ TEST(ImpactChain, ImpactsConserveMomentumAndEnergyDecays) {
       momentum_after += e.state_after[2 * i + 1];
     }
     EXPECT_NEAR(momentum_before, momentum_after, 1e-12);
-    EXPECT_LE(models::impact_chain_energy(p, e.state_after), models::impact_chain_energy(p, e.state_before) + 1e-12);
+    EXPECT_LE(models::impact_chain_energy(p, e.state_after),
+              models::impact_chain_energy(p, e.state_before) + 1e-12);
   }
   EXPECT_LT(models::impact_chain_energy(p, r.final_state),
             models::impact_chain_energy(p, models::impact_chain_initial_state(p)));
@@ -96,7 +99,8 @@ TEST(ModelRegistry, BuildsModelsAndRejectsUnknownNamesAndParameters) {
   EXPECT_EQ(ball.state_names.size(), 2u);
   EXPECT_THROW((void)models::make_model("classic.nope"), std::invalid_argument);
   EXPECT_THROW((void)models::make_model("classic.bouncing_ball", {{"mass", 1.0}}), std::invalid_argument);
-  EXPECT_THROW((void)models::make_model("classic.bouncing_ball", {{"restitution", 1.5}}), std::invalid_argument);
+  EXPECT_THROW((void)models::make_model("classic.bouncing_ball", {{"restitution", 1.5}}),
+               std::invalid_argument);
   EXPECT_THROW((void)models::make_model("classic.impact_chain", {{"balls", 2.5}}), std::invalid_argument);
 }
 

@@ -10,7 +10,8 @@ void ImpactChainParams::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument("impact chain: " + what); };
   if (balls < 2) bad("needs at least 2 balls, got " + std::to_string(balls));
   if (!(mass > 0.0)) bad("mass must be positive");
-  if (!(k_anchor >= 0.0) || !(k_coupling >= 0.0) || !(damping >= 0.0)) bad("stiffnesses and damping must be >= 0");
+  if (!(k_anchor >= 0.0) || !(k_coupling >= 0.0) || !(damping >= 0.0))
+    bad("stiffnesses and damping must be >= 0");
   if (!(restitution >= 0.0 && restitution <= 1.0)) bad("restitution must lie in [0, 1]");
   if (!(gap > 0.0)) bad("gap must be positive");
   if (!std::isfinite(kick) || !std::isfinite(amplitude) || std::abs(amplitude) >= 0.5 * gap) {

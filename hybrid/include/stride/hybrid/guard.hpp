@@ -33,15 +33,15 @@ enum class Crossing {
 /// The optional derivatives feed saltation matrices in the analysis layer.
 struct Guard {
   std::string name;
-  ScalarFunction function;                ///< g(t, x); required
+  ScalarFunction function;  ///< g(t, x); required
   Crossing direction = Crossing::kEither;
-  std::string target_mode;                ///< empty: stay in the same mode
-  ResetFunction reset;                    ///< empty: identity (target must have the same dimension)
-  int priority = 0;                       ///< higher wins among simultaneous crossings
-  bool terminal = false;                  ///< end the run when this guard fires
-  VectorFunction gradient;                ///< optional ∂g/∂x (size n of the mode)
-  ScalarFunction time_derivative;         ///< optional ∂g/∂t (zero when absent and gradient given)
-  MatrixFunction reset_jacobian;          ///< optional ∂R/∂x (n_target × n)
+  std::string target_mode;         ///< empty: stay in the same mode
+  ResetFunction reset;             ///< empty: identity (target must have the same dimension)
+  int priority = 0;                ///< higher wins among simultaneous crossings
+  bool terminal = false;           ///< end the run when this guard fires
+  VectorFunction gradient;         ///< optional ∂g/∂x (size n of the mode)
+  ScalarFunction time_derivative;  ///< optional ∂g/∂t (zero when absent and gradient given)
+  MatrixFunction reset_jacobian;   ///< optional ∂R/∂x (n_target × n)
 };
 
 }  // namespace stride::hybrid

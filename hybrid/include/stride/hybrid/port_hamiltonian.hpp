@@ -11,14 +11,14 @@ namespace stride::hybrid {
 /// positive-semidefinite dissipation R(x), the input matrix B(x) and an input law u(t, x).
 /// `dissipation`, `input_matrix` and `input` may be left empty (no damping, no ports).
 struct PortHamiltonianSpec {
-  int dimension = 0;  ///< n
-  int inputs = 0;     ///< m
-  ScalarFunction hamiltonian;     ///< H(t, x) [J]
-  VectorFunction gradient;        ///< ∇H (n)
-  MatrixFunction interconnection; ///< J (n × n)
-  MatrixFunction dissipation;     ///< R (n × n), optional
-  MatrixFunction input_matrix;    ///< B (n × m), optional when m = 0
-  VectorFunction input;           ///< u(t, x) (m), optional when m = 0
+  int dimension = 0;               ///< n
+  int inputs = 0;                  ///< m
+  ScalarFunction hamiltonian;      ///< H(t, x) [J]
+  VectorFunction gradient;         ///< ∇H (n)
+  MatrixFunction interconnection;  ///< J (n × n)
+  MatrixFunction dissipation;      ///< R (n × n), optional
+  MatrixFunction input_matrix;     ///< B (n × m), optional when m = 0
+  VectorFunction input;            ///< u(t, x) (m), optional when m = 0
 };
 
 /// A port-Hamiltonian flow with its energy, output and power, so that tests and reports can

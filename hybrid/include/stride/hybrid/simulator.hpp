@@ -76,12 +76,12 @@ struct SimulatorOptions {
 
 /// Why a run stopped.
 enum class StopReason {
-  kEndTime,         ///< reached t_end
-  kTerminalEvent,   ///< a terminal guard fired
-  kEventLimit,      ///< `max_events` events
-  kZeno,            ///< events accumulating (see SimulatorOptions)
-  kNonFinite,       ///< a flow, guard or reset produced NaN/Inf
-  kSolverFailure,   ///< the integrator failed (step size underflow, too much work, ...)
+  kEndTime,        ///< reached t_end
+  kTerminalEvent,  ///< a terminal guard fired
+  kEventLimit,     ///< `max_events` events
+  kZeno,           ///< events accumulating (see SimulatorOptions)
+  kNonFinite,      ///< a flow, guard or reset produced NaN/Inf
+  kSolverFailure,  ///< the integrator failed (step size underflow, too much work, ...)
 };
 
 /// Human-readable name of a StopReason ("end_time", "zeno", ...).

@@ -42,11 +42,11 @@ struct EventRecord {
   double time = 0.0;
   int mode_before = 0;
   int mode_after = 0;
-  int guard = 0;                      ///< index, in mode_before, of the guard taken
+  int guard = 0;  ///< index, in mode_before, of the guard taken
   std::string guard_name;
-  std::vector<int> crossing_guards;   ///< every guard that crossed at this event, taken first
-  Vector state_before;                ///< x⁻ at the located root (just past the crossing)
-  Vector state_after;                 ///< x⁺ = R(t, x⁻)
+  std::vector<int> crossing_guards;  ///< every guard that crossed at this event, taken first
+  Vector state_before;               ///< x⁻ at the located root (just past the crossing)
+  Vector state_after;                ///< x⁺ = R(t, x⁻)
   bool terminal = false;
 };
 

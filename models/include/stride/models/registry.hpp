@@ -27,9 +27,9 @@ struct ModelInstance {
 
 /// A registered model.
 struct ModelInfo {
-  std::string name;         ///< e.g. "classic.bouncing_ball"
+  std::string name;  ///< e.g. "classic.bouncing_ball"
   std::string description;
-  ParameterSet defaults;    ///< every accepted parameter with its default
+  ParameterSet defaults;                                   ///< every accepted parameter with its default
   std::function<ModelInstance(const ParameterSet&)> make;  ///< gets defaults merged with overrides
 };
 

@@ -8,11 +8,11 @@ namespace stride::models {
 
 /// Parameters of the bouncing ball (SI units).
 struct BouncingBallParams {
-  double gravity = 9.81;      ///< g [m/s²]
-  double restitution = 0.8;   ///< e ∈ [0, 1]: rebound speed / impact speed
-  double height = 1.0;        ///< initial height [m]
-  double velocity = 0.0;      ///< initial vertical velocity [m/s] (up positive)
-  void validate() const;      ///< \throws std::invalid_argument on non-physical values
+  double gravity = 9.81;     ///< g [m/s²]
+  double restitution = 0.8;  ///< e ∈ [0, 1]: rebound speed / impact speed
+  double height = 1.0;       ///< initial height [m]
+  double velocity = 0.0;     ///< initial vertical velocity [m/s] (up positive)
+  void validate() const;     ///< \throws std::invalid_argument on non-physical values
 };
 
 /// One mode "flight", state (height, velocity), ẋ = (v, −g); guard "impact": height falling

@@ -13,14 +13,14 @@ namespace stride::models {
 /// restitution e (equal masses: momentum conserved, relative speed scaled by −e).
 struct ImpactChainParams {
   int balls = 10;
-  double mass = 1.0;            ///< [kg]
-  double k_anchor = 1.0;        ///< [N/m]
-  double k_coupling = 5.0;      ///< [N/m]
-  double damping = 5.0;         ///< [N s/m]
+  double mass = 1.0;        ///< [kg]
+  double k_anchor = 1.0;    ///< [N/m]
+  double k_coupling = 5.0;  ///< [N/m]
+  double damping = 5.0;     ///< [N s/m]
   double restitution = 0.9;
-  double gap = 0.1;             ///< rest distance between neighbouring surfaces [m]
-  double kick = 20.0;           ///< initial velocity of ball 0 [m/s]
-  double amplitude = 0.03;      ///< initial displacement amplitude u_i = A sin(1.7 i) [m]
+  double gap = 0.1;         ///< rest distance between neighbouring surfaces [m]
+  double kick = 20.0;       ///< initial velocity of ball 0 [m/s]
+  double amplitude = 0.03;  ///< initial displacement amplitude u_i = A sin(1.7 i) [m]
   void validate() const;
 };
 
