@@ -1,5 +1,8 @@
 add_library(stride_analysis
-  src/sampling.cpp)
+  src/periodic_orbit.cpp
+  src/poincare.cpp
+  src/sampling.cpp
+  src/variational.cpp)
 add_library(Stride::analysis ALIAS stride_analysis)
 set_target_properties(stride_analysis PROPERTIES EXPORT_NAME analysis OUTPUT_NAME stride_analysis)
 target_include_directories(stride_analysis PUBLIC

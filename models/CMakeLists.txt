@@ -1,6 +1,7 @@
 add_library(stride_models
   src/classic/bouncing_ball.cpp
   src/classic/impact_chain.cpp
+  src/classic/rimless_wheel.cpp
   src/registry.cpp)
 add_library(Stride::models ALIAS stride_models)
 set_target_properties(stride_models PROPERTIES EXPORT_NAME models OUTPUT_NAME stride_models)
