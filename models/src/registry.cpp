@@ -6,6 +6,7 @@
 
 #include "stride/models/classic/bouncing_ball.hpp"
 #include "stride/models/classic/impact_chain.hpp"
+#include "stride/models/classic/rimless_wheel.hpp"
 
 namespace stride::models {
 namespace {
@@ -76,11 +77,42 @@ ModelInfo impact_chain_info() {
   return info;
 }
 
+ModelInfo rimless_wheel_info() {
+  ModelInfo info;
+  info.name = "classic.rimless_wheel";
+  info.description = "rimless wheel rolling down a slope (states: stance angle, angular velocity)";
+  const RimlessWheelParams d;
+  info.defaults = {{"gravity", d.gravity},
+                   {"length", d.length},
+                   {"spokes", d.spokes},
+                   {"slope", d.slope},
+                   {"angular_velocity", 1.2}};
+  info.make = [](const ParameterSet& p) {
+    RimlessWheelParams params;
+    params.gravity = p.at("gravity");
+    params.length = p.at("length");
+    const double spokes = p.at("spokes");
+    if (spokes != std::floor(spokes) || spokes < 3 || spokes > 1000) {
+      throw std::invalid_argument("rimless wheel: 'spokes' must be an integer >= 3, got " + std::to_string(spokes));
+    }
+    params.spokes = static_cast<int>(spokes);
+    params.slope = p.at("slope");
+    ModelInstance m;
+    m.system = std::make_shared<const hybrid::HybridSystem>(make_rimless_wheel(params));
+    m.initial_mode = "stance";
+    // Just after an impact: the new stance spoke at γ − α, rolling forwards.
+    m.initial_state = hybrid::Vector{{params.slope - params.half_angle(), p.at("angular_velocity")}};
+    m.state_names = {"theta", "theta_dot"};
+    return m;
+  };
+  return info;
+}
+
 }  // namespace
 
 const std::vector<ModelInfo>& model_registry() {
   static const std::vector<ModelInfo> registry = [] {
-    std::vector<ModelInfo> r{bouncing_ball_info(), impact_chain_info()};
+    std::vector<ModelInfo> r{bouncing_ball_info(), impact_chain_info(), rimless_wheel_info()};
     std::sort(r.begin(), r.end(), [](const ModelInfo& a, const ModelInfo& b) { return a.name < b.name; });
     return r;
   }();
