@@ -1,4 +1,5 @@
 add_library(stride_analysis
+  src/continuation.cpp
   src/periodic_orbit.cpp
   src/poincare.cpp
   src/sampling.cpp
