@@ -1,0 +1,13 @@
+# Google Benchmark programs (built when STRIDE_BUILD_BENCH is ON; run them with
+# bench/run_benchmarks.sh, which also writes bench/results/*.json and SUMMARY.txt).
+find_package(benchmark REQUIRED)
+
+# bench_events: cost of an event (wall time, RHS and guard evaluations per event) on every
+# back end, and the overhead of event location (pass-through vs restart vs no guard).
+add_executable(bench_events events_bench.cpp)
+target_link_libraries(bench_events PRIVATE stride_hybrid stride_models benchmark::benchmark stride_warnings)
+
+# bench_klu: the impact chain at growing N with CVODE BDF and the dense, banded and KLU
+# linear solvers, with Google Benchmark's complexity fit.
+add_executable(bench_klu klu_bench.cpp)
+target_link_libraries(bench_klu PRIVATE stride_hybrid stride_models benchmark::benchmark stride_warnings)
