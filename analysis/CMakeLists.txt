@@ -1,5 +1,6 @@
 add_library(stride_analysis
   src/continuation.cpp
+  src/kinsol_orbit.cpp
   src/periodic_orbit.cpp
   src/poincare.cpp
   src/sampling.cpp
@@ -9,7 +10,8 @@ set_target_properties(stride_analysis PROPERTIES EXPORT_NAME analysis OUTPUT_NAM
 target_include_directories(stride_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(stride_analysis PUBLIC stride_hybrid PRIVATE stride_warnings)
+target_link_libraries(stride_analysis PUBLIC stride_hybrid
+  PRIVATE stride_warnings SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 install(TARGETS stride_analysis EXPORT StrideTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

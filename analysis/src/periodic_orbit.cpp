@@ -29,6 +29,12 @@ double scaled_norm(const Vector& r, const Vector& z) {
 
 }  // namespace
 
+namespace detail {
+/// KINSOL's Newton on F(z) = P(z) − z from z (kinsol_orbit.cpp). Returns true when it converged;
+/// z is the last iterate; appends to the residual history and the evaluation count.
+bool kinsol_fixed_point(PoincareMap& map, Vector& z, const OrbitOptions& options, PeriodicOrbit& orbit);
+}  // namespace detail
+
 PeriodicOrbit find_periodic_orbit(PoincareMap& map, const Vector& guess, const OrbitOptions& options) {
   options.validate();
   PeriodicOrbit orbit;
@@ -41,6 +47,16 @@ PeriodicOrbit find_periodic_orbit(PoincareMap& map, const Vector& guess, const O
     orbit.reason = std::string("the guess cannot be put on the section: ") + e.what();
     return orbit;
   }
+  if (options.solver == NewtonSolver::kKinsol) {
+    const bool ok = detail::kinsol_fixed_point(map, z, options, orbit);
+    if (!ok) {
+      orbit.state = map.from_chart(z);
+      orbit.chart_state = z;
+      return orbit;  // reason set by the solver
+    }
+    x = map.from_chart(z);
+  }
+  const int solver_iterations = orbit.iterations;
   for (int iter = 0; iter < options.max_iterations; ++iter) {
     MapJacobian j = jacobian(map, x, options.jacobian);
     orbit.map_evaluations += j.map_evaluations;
@@ -52,7 +68,7 @@ PeriodicOrbit find_periodic_orbit(PoincareMap& map, const Vector& guess, const O
     const Vector residual = map.to_chart(j.image) - z;
     const double norm = scaled_norm(residual, z);
     orbit.residual_history.push_back(norm);
-    orbit.iterations = iter;
+    orbit.iterations = solver_iterations + iter;
     if (norm <= options.tolerance) {
       orbit.converged = true;
       orbit.reason = "converged: |P(z) - z| = " + std::to_string(norm);

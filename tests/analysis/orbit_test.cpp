@@ -261,3 +261,29 @@ TEST(PoincareMap, RejectsMisuse) {
 
 }  // namespace
 }  // namespace stride::testing
+
+namespace stride::testing {
+namespace {
+
+// The same rimless-wheel gait through SUNDIALS KINSOL instead of Stride's own Newton.
+TEST(RimlessWheelOrbit, KinsolFindsTheClosedFormFixedPoint) {
+  models::RimlessWheelParams p;
+  auto sys = std::make_shared<const hybrid::HybridSystem>(models::make_rimless_wheel(p));
+  auto options = tight_options();
+  options.failure_guards = {"roll_back"};
+  analysis::PoincareMap map(sys, analysis::Section::event("stance", "impact"), options);
+  analysis::OrbitOptions oo;
+  oo.solver = analysis::NewtonSolver::kKinsol;
+  const auto orbit = analysis::find_periodic_orbit(map, Vector{{p.slope + p.half_angle(), 1.9}}, oo);
+  ASSERT_TRUE(orbit.converged) << orbit.reason;
+  EXPECT_NEAR(orbit.state[1], models::rimless_wheel_fixed_point(p), 1e-9);
+  EXPECT_NEAR(orbit.monodromy(0, 0), models::rimless_wheel_multiplier(p), 1e-9);
+  EXPECT_GT(orbit.iterations, 0);
+  // From too far away KINSOL fails with a reason too.
+  const auto far = analysis::find_periodic_orbit(map, Vector{{p.slope + p.half_angle(), 0.3}}, oo);
+  EXPECT_FALSE(far.converged);
+  EXPECT_FALSE(far.reason.empty());
+}
+
+}  // namespace
+}  // namespace stride::testing

@@ -10,8 +10,15 @@
 
 namespace stride::analysis {
 
+/// The nonlinear solver behind `find_periodic_orbit`.
+enum class NewtonSolver {
+  kStride,  ///< Stride's damped Newton with backtracking (residual history per iteration)
+  kKinsol,  ///< SUNDIALS KINSOL, Newton with its line search, dense Jacobian from `jacobian`
+};
+
 /// Settings of `find_periodic_orbit`; `validate()` throws std::invalid_argument on nonsense.
 struct OrbitOptions {
+  NewtonSolver solver = NewtonSolver::kStride;
   int max_iterations = 40;
   double tolerance = 1e-10;  ///< on ‖P(z) − z‖∞ relative to max(1, ‖z‖∞)
   JacobianMethod jacobian = JacobianMethod::kVariational;
