@@ -10,6 +10,7 @@ function(stride_add_test_executable name)
 endfunction()
 
 stride_add_test_executable(hybrid_tests
+  hybrid/autodiff_test.cpp
   hybrid/bouncing_ball_test.cpp
   hybrid/event_semantics_test.cpp
   hybrid/edge_cases_test.cpp

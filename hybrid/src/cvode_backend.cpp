@@ -54,6 +54,8 @@ struct CvodeMode {
   std::vector<int> roots_found;
   Matrix dense_scratch;
   SparseMatrix sparse_scratch;
+  SparseMatrix sparse_with_diagonal;
+  SparseMatrix zero_diagonal;  ///< explicit zeros on the diagonal
 
   CvodeMode() = default;
   CvodeMode(const CvodeMode&) = delete;
@@ -120,6 +122,7 @@ class CvodeBackend final : public IntegratorBackend {
     realtype hu = 0.0;
     CVodeGetCurrentTime(current_->mem, &tcur);
     CVodeGetLastStep(current_->mem, &hu);
+    const bool new_step = tcur != step_end_;  // not the rest of a step after a root return
     step_begin_ = tcur - hu;
     step_end_ = tcur;
     t_ = t;
@@ -130,7 +133,7 @@ class CvodeBackend final : public IntegratorBackend {
       out.message = "a user callback threw inside CVODE";
       return out;
     }
-    if (flag >= 0) ++counters_.steps;
+    if (flag >= 0 && new_step) ++counters_.steps;
     // CVODE only warns when t + h == t; a step this small means the flow cannot be
     // integrated further (singularity, NaN region): stop instead of creeping on for
     // max_steps_per_segment steps.
@@ -272,6 +275,17 @@ class CvodeBackend final : public IntegratorBackend {
         flow.jacobian(t, x, J);
         return J.allFinite() ? 0 : 1;
       }
+      if (SUNMatGetID(jac) == SUNMATRIX_BAND && flow.sparse_jacobian && flow.has_sparsity()) {
+        // O(nnz): fill the band from the sparse Jacobian.
+        SparseMatrix& sp = current_->sparse_scratch;
+        flow.sparse_jacobian(t, x, sp);
+        for (int k = 0; k < sp.outerSize(); ++k) {
+          for (SparseMatrix::InnerIterator it(sp, k); it; ++it) {
+            SM_ELEMENT_B(jac, it.row(), it.col()) = it.value();
+          }
+        }
+        return 0;
+      }
       if (SUNMatGetID(jac) == SUNMATRIX_BAND) {
         Matrix& dense = current_->dense_scratch;
         dense.setZero(n_, n_);
@@ -299,13 +313,22 @@ class CvodeBackend final : public IntegratorBackend {
           for (SparseMatrix::InnerIterator it(sp, k); it; ++it) it.valueRef() = dense(it.row(), it.col());
         }
       }
+      // With the diagonal always in the pattern: SUNDIALS 6.4.1's SUNMatScaleAddI_Sparse
+      // otherwise rebuilds the matrix to insert it on every setup, an O(n) pass per column.
+      SparseMatrix& full = current_->sparse_with_diagonal;
+      full = sp + current_->zero_diagonal;
+      full.makeCompressed();
+      if (full.nonZeros() > SUNSparseMatrix_NNZ(jac)) {
+        throw std::invalid_argument("sparse Jacobian of mode '" + mode_->name +
+                                    "' has entries outside Flow::sparsity");
+      }
       sunindextype* ptrs = SUNSparseMatrix_IndexPointers(jac);
       sunindextype* rows = SUNSparseMatrix_IndexValues(jac);
       realtype* values = SUNSparseMatrix_Data(jac);
-      for (int k = 0; k <= n_; ++k) ptrs[k] = sp.outerIndexPtr()[k];
-      for (Eigen::Index k = 0; k < sp.nonZeros(); ++k) {
-        rows[k] = sp.innerIndexPtr()[k];
-        values[k] = sp.valuePtr()[k];
+      for (int k = 0; k <= n_; ++k) ptrs[k] = full.outerIndexPtr()[k];
+      for (Eigen::Index k = 0; k < full.nonZeros(); ++k) {
+        rows[k] = full.innerIndexPtr()[k];
+        values[k] = full.valuePtr()[k];
       }
       return 0;
     } catch (...) {
@@ -372,6 +395,7 @@ class CvodeBackend final : public IntegratorBackend {
         m.linear_solver = SUNLinSol_Dense(m.y, m.matrix, ctx);
         break;
       case LinearSolver::kBanded:
+        if (flow.has_sparsity()) m.sparse_scratch = flow.sparsity;
         m.matrix = SUNBandMatrix(n, options_.band_upper, options_.band_lower, ctx);
         m.linear_solver = SUNLinSol_Band(m.y, m.matrix, ctx);
         break;
@@ -390,8 +414,13 @@ class CvodeBackend final : public IntegratorBackend {
         }
         m.sparse_scratch = flow.sparsity;
         m.sparse_scratch.makeCompressed();
-        m.matrix =
-            SUNSparseMatrix(n, n, std::max<Eigen::Index>(1, m.sparse_scratch.nonZeros()), CSC_MAT, ctx);
+        {
+          std::vector<Eigen::Triplet<double>> diag;
+          for (int i = 0; i < n; ++i) diag.emplace_back(i, i, 0.0);
+          m.zero_diagonal.resize(n, n);
+          m.zero_diagonal.setFromTriplets(diag.begin(), diag.end());
+        }
+        m.matrix = SUNSparseMatrix(n, n, m.sparse_scratch.nonZeros() + n, CSC_MAT, ctx);
         m.linear_solver = SUNLinSol_KLU(m.y, m.matrix, ctx);
         break;
       }
@@ -400,7 +429,8 @@ class CvodeBackend final : public IntegratorBackend {
       throw std::runtime_error("could not create the CVODE linear solver for mode '" + mode.name + "'");
     }
     check(CVodeSetLinearSolver(m.mem, m.linear_solver, m.matrix), "CVodeSetLinearSolver");
-    const bool user_jacobian = options_.linear_solver == LinearSolver::kKlu || flow.jacobian;
+    const bool user_jacobian = options_.linear_solver == LinearSolver::kKlu || flow.jacobian ||
+                               (options_.linear_solver == LinearSolver::kBanded && flow.sparse_jacobian);
     if (user_jacobian) check(CVodeSetJacFn(m.mem, &CvodeBackend::jac_callback), "CVodeSetJacFn");
   }
 
