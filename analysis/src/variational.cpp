@@ -156,6 +156,13 @@ std::shared_ptr<const hybrid::HybridSystem> make_variational_system(
       Eigen::Map<const Matrix> phi(y.data() + n, n, columns);
       Eigen::Map<Matrix>(dy.data() + n, n, columns) = jac * phi;
     };
+    // Newton (BDF) Jacobian of the augmented flow: block diagonal with ∂f/∂x for the state and
+    // for every column of Φ. The omitted coupling ∂(AΦ)/∂x only slows Newton's convergence a
+    // little; it spares CVODE n(n+1) difference quotients of an n(n+1)-dimensional system.
+    a.flow.jacobian = [base, mi, n, columns](double t, hybrid::VecRef y, hybrid::MatOut jac) {
+      const Matrix a_block = flow_jacobian(base->mode(mi), t, y.head(n));
+      for (int b = 0; b <= columns; ++b) jac.block(b * n, b * n, n, n) = a_block;
+    };
     for (int gi = 0; gi < static_cast<int>(m.guards.size()); ++gi) {
       const hybrid::Guard& g = m.guards[static_cast<size_t>(gi)];
       hybrid::Guard ag;

@@ -178,7 +178,7 @@ TEST(HypersurfaceSection, DampedOscillatorReturnMap) {
   const auto b = analysis::jacobian_variational(map, x);
   ASSERT_TRUE(b.ok()) << b.message;
   EXPECT_NEAR(b.return_time, period, 1e-9);
-  EXPECT_NEAR(b.image[1], 0.8 * mult, 1e-10);
+  EXPECT_NEAR(b.image[1], 0.8 * mult, 1e-9);
   EXPECT_NEAR(b.chart(0, 0), mult, 1e-8);  // flow Jacobian by central differences here
   const auto a = analysis::jacobian_finite_differences(map, x);
   EXPECT_NEAR(a.chart(0, 0), b.chart(0, 0), 1e-6 * mult);

@@ -1,0 +1,6 @@
+# Programs a model author copies from; each is built and run by the tests.
+add_executable(example_hopper hopper.cpp)
+target_link_libraries(example_hopper PRIVATE Stride::analysis stride_warnings)
+if(STRIDE_BUILD_TESTS)
+  add_test(NAME examples.hopper COMMAND example_hopper)
+endif()
