@@ -1,4 +1,6 @@
 add_library(stride_analysis
+  src/basin.cpp
+  src/basin_checkpoint.cpp
   src/continuation.cpp
   src/kinsol_orbit.cpp
   src/periodic_orbit.cpp

@@ -20,6 +20,7 @@ stride_add_test_executable(hybrid_tests
 stride_add_test_executable(models_tests
   models/impact_chain_test.cpp)
 stride_add_test_executable(analysis_tests
+  analysis/basin_test.cpp
   analysis/continuation_test.cpp
   analysis/orbit_test.cpp
   analysis/sampling_test.cpp)
