@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "differences.hpp"
+
 namespace stride::analysis {
 
 using hybrid::Vector;
@@ -172,17 +174,7 @@ Vector PoincareMap::constraint_gradient(const Vector& x) const {
     g.gradient(0.0, x, grad);
     return grad;
   }
-  Vector xp = x;
-  for (int i = 0; i < dimension_; ++i) {
-    const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
-    xp[i] = x[i] + h;
-    const double gp = g.function(0.0, xp);
-    xp[i] = x[i] - h;
-    const double gm = g.function(0.0, xp);
-    xp[i] = x[i];
-    grad[i] = (gp - gm) / (2.0 * h);
-  }
-  return grad;
+  return detail::central_gradient([&](const Vector& y) { return g.function(0.0, y); }, x);
 }
 
 int PoincareMap::dropped_coordinate(const Vector& x) const {

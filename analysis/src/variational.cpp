@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "differences.hpp"
 #include "stride/analysis/monodromy.hpp"
 
 namespace stride::analysis {
@@ -51,19 +52,13 @@ Matrix flow_jacobian(const hybrid::Mode& mode, double t, const Vector& x) {
     mode.flow.jacobian(t, x, a);
     return a;
   }
-  Vector xp = x;
-  Vector fp(n);
-  Vector fm(n);
-  for (int j = 0; j < n; ++j) {
-    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
-    xp[j] = x[j] + h;
-    mode.flow.rhs(t, xp, fp);
-    xp[j] = x[j] - h;
-    mode.flow.rhs(t, xp, fm);
-    xp[j] = x[j];
-    a.col(j) = (fp - fm) / (2.0 * h);
-  }
-  return a;
+  return detail::central_jacobian(
+      [&](const Vector& y) {
+        Vector f(n);
+        mode.flow.rhs(t, y, f);
+        return f;
+      },
+      x, n);
 }
 
 Vector guard_gradient(const hybrid::Guard& guard, double t, const Vector& x) {
@@ -72,17 +67,7 @@ Vector guard_gradient(const hybrid::Guard& guard, double t, const Vector& x) {
     guard.gradient(t, x, grad);
     return grad;
   }
-  Vector xp = x;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
-    xp[i] = x[i] + h;
-    const double gp = guard.function(t, xp);
-    xp[i] = x[i] - h;
-    const double gm = guard.function(t, xp);
-    xp[i] = x[i];
-    grad[i] = (gp - gm) / (2.0 * h);
-  }
-  return grad;
+  return detail::central_gradient([&](const Vector& y) { return guard.function(t, y); }, x);
 }
 
 double guard_time_derivative(const hybrid::Guard& guard, double t, const Vector& x) {
@@ -100,17 +85,7 @@ Matrix reset_jacobian(const hybrid::Guard& guard, int n_target, double t, const 
     guard.reset_jacobian(t, x, j);
     return j;
   }
-  Vector xp = x;
-  for (int k = 0; k < n; ++k) {
-    const double h = 1e-6 * std::max(1.0, std::abs(x[k]));
-    xp[k] = x[k] + h;
-    const Vector rp = guard.reset(t, xp);
-    xp[k] = x[k] - h;
-    const Vector rm = guard.reset(t, xp);
-    xp[k] = x[k];
-    j.col(k) = (rp - rm) / (2.0 * h);
-  }
-  return j;
+  return detail::central_jacobian([&](const Vector& y) { return Vector(guard.reset(t, y)); }, x, n_target);
 }
 
 /// S = ∂R/∂x + (f⁺ − ∂R/∂x f⁻) ∇gᵀ / (∇g·f⁻ + ∂g/∂t).

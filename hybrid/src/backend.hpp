@@ -3,6 +3,7 @@
 /// The interface the event loop drives: one integrator library advancing one mode's flow,
 /// one internal step at a time, locating the guard crossings of a GuardMonitor.
 
+#include <exception>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,7 +53,17 @@ class IntegratorBackend {
   /// The interpolant of the last internal step, restricted to [t_begin, t_end].
   [[nodiscard]] virtual StepPolynomial step_polynomial(double t_begin, double t_end) = 0;
   /// If a user callback threw inside the integrator, rethrows it (then clears it).
-  virtual void rethrow_pending() = 0;
+  void rethrow_pending() {
+    if (pending_) {
+      auto e = pending_;
+      pending_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+ protected:
+  /// An exception from a user callback, caught at the C/odeint boundary.
+  std::exception_ptr pending_;
 };
 
 std::unique_ptr<IntegratorBackend> make_cvode_backend(const HybridSystem& system,

@@ -211,14 +211,6 @@ class CvodeBackend final : public IntegratorBackend {
     return poly;
   }
 
-  void rethrow_pending() override {
-    if (pending_) {
-      auto e = pending_;
-      pending_ = nullptr;
-      std::rethrow_exception(e);
-    }
-  }
-
  private:
   static int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* data) {
     return static_cast<CvodeBackend*>(data)->eval_rhs(t, y, ydot);
@@ -463,7 +455,6 @@ class CvodeBackend final : public IntegratorBackend {
   double step_end_ = 0.0;
   std::string rhs_error_;
   std::string last_error_;
-  std::exception_ptr pending_;
 };
 
 }  // namespace

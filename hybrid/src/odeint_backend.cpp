@@ -198,14 +198,6 @@ class OdeintBackend final : public IntegratorBackend {
     return poly;
   }
 
-  void rethrow_pending() override {
-    if (pending_) {
-      auto e = pending_;
-      pending_ = nullptr;
-      std::rethrow_exception(e);
-    }
-  }
-
  private:
   /// Looks for guard crossings over [step_begin_, step_end_] (work_ holds the state at
   /// step_end_) and locates the earliest on the interpolant.
@@ -420,7 +412,6 @@ class OdeintBackend final : public IntegratorBackend {
   std::vector<double> g_tmp_;
   std::vector<double> located_;
   std::string rhs_error_;
-  std::exception_ptr pending_;
 };
 
 }  // namespace

@@ -9,6 +9,9 @@
 ///   guard: template <class T> T operator()(T t, const VectorT<T>& x) const;
 ///   reset: template <class T> VectorT<T> operator()(T t, const VectorT<T>& x) const;
 
+// Eigen/Core must come before the unsupported AutoDiff module.
+#include <Eigen/Core>
+// (keep this order)
 #include <unsupported/Eigen/AutoDiff>
 
 #include "stride/hybrid/flow.hpp"
