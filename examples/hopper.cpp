@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "stride/analysis/basin.hpp"
 #include "stride/analysis/periodic_orbit.hpp"
 #include "stride/hybrid/hybrid.hpp"
 
@@ -53,7 +54,8 @@ int main() {
   options.simulator.rtol = 1e-11;
   options.simulator.atol = 1e-12;
   options.failure_guards = {"bottom_out"};
-  analysis::PoincareMap map(system, analysis::Section::event("flight", "touchdown"), options);
+  const auto map_section = [] { return analysis::Section::event("flight", "touchdown"); };
+  analysis::PoincareMap map(system, map_section(), options);
 
   analysis::OrbitOptions orbit_options;
   orbit_options.both_methods = true;  // variational, and finite differences to cross-check
@@ -69,5 +71,21 @@ int main() {
   std::printf("Floquet multiplier: %.9f (variational), %.9f (finite differences), |diff| = %.1e\n",
               variational, differences, std::abs(variational - differences));
   std::printf("stable: %s\n", orbit.floquet.stable ? "yes" : "no");
-  return orbit.floquet.stable && std::abs(variational - differences) < 1e-6 * std::abs(variational) ? 0 : 1;
+
+  // Basin slice along the touchdown speed (the only section coordinate), 2 threads.
+  analysis::BasinOptions basin;
+  basin.lower = {-12.0};
+  basin.upper = {-0.2};
+  basin.resolution = {60};
+  basin.max_steps = 150;
+  basin.tolerance = 1e-6;
+  basin.threads = 2;
+  const auto result =
+      analysis::basin_of_attraction(analysis::make_map_factory(system, map_section(), options), orbit, basin);
+  std::printf("basin: %.0f%% of the slice converges; along the speed line [%.3f, %.3f] m/s, s_B = %.2f\n",
+              100.0 * result.basin_fraction, result.extent.lo, result.extent.hi, result.extent.relative_size);
+  return orbit.floquet.stable && std::abs(variational - differences) < 1e-6 * std::abs(variational) &&
+                 result.extent.valid
+             ? 0
+             : 1;
 }
