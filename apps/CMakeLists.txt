@@ -1,17 +1,37 @@
-# The `stride` command line program: `stride simulate`, `stride report`, `stride models`.
+# The `stride` command line program: `stride simulate`, `report`, `models`, `orbit`, `floquet`,
+# `basin`, `continue`.
 find_package(tomlplusplus 3 REQUIRED)
 
 add_executable(stride_cli
   main.cpp
+  analysis_commands.cpp
+  args.cpp
   claims.cpp
   json.cpp
   output.cpp
   report.cpp
   run.cpp
+  mpi_basin.cpp
   scenario.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::models Stride::analysis tomlplusplus::tomlplusplus
                                          stride_warnings)
+# Optional MPI (Debian's OpenMPI: libopenmpi-dev, openmpi-bin): `stride basin` under mpirun
+# spreads the samples over the ranks. The library stays MPI-free; only mpi_basin.cpp uses it.
+option(STRIDE_ENABLE_MPI "Build `stride basin` with MPI support when OpenMPI is found" ON)
+if(STRIDE_ENABLE_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(STRIDE_ENABLE_MPI AND MPI_CXX_FOUND)
+  message(STATUS "stride: MPI support for `stride basin` (MPI ${MPI_CXX_VERSION})")
+  target_compile_definitions(stride_cli PRIVATE STRIDE_WITH_MPI OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  target_link_libraries(stride_cli PRIVATE MPI::MPI_CXX)
+  set(STRIDE_CLI_HAS_MPI ON)
+else()
+  message(STATUS "stride: no MPI found, `stride basin` runs in one process")
+  set(STRIDE_CLI_HAS_MPI OFF)
+endif()
+
 # Where `stride report` finds the shipped scenarios/ and scripts/ without arguments. The
 # installed copies (share/stride, below) are the fallback when the source tree is gone.
 target_compile_definitions(stride_cli PRIVATE
@@ -22,7 +42,7 @@ target_compile_definitions(stride_cli PRIVATE
 install(TARGETS stride_cli RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/stride
         FILES_MATCHING PATTERN "*.toml")
-install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/render_report.py
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/render_report.py ${PROJECT_SOURCE_DIR}/scripts/plot_basin.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/stride/scripts)
 
 if(STRIDE_BUILD_TESTS)

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "analysis_commands.hpp"
+#include "args.hpp"
 #include "error.hpp"
 #include "json.hpp"
 #include "output.hpp"
@@ -30,6 +32,10 @@ commands:
   simulate SCENARIO.toml   simulate one scenario file and write its trajectory and events
   report                   run every shipped scenario, check the claims, write a report
   models                   list the registered models and their parameters
+  orbit SCENARIO.toml      periodic orbit of the scenario's Poincaré section (JSON)
+  floquet SCENARIO.toml    the orbit's monodromy by both methods and its Floquet multipliers (JSON)
+  basin SCENARIO.toml      basin of attraction of the orbit on its section (CSV, JSON, PNG)
+  continue SCENARIO.toml   continuation of the orbit in a model parameter (JSON, CSV)
 
 options:
   -h, --help               show this help (also `stride <command> --help`)
@@ -80,51 +86,6 @@ constexpr std::string_view kModelsUsage = R"(usage: stride models
 
 Lists the registered models with their parameters and default values (SI units).
 )";
-
-/// Parsed command-line arguments of one command.
-struct Arguments {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-  bool help = false;
-};
-
-/// Splits `args` into positionals and `--name VALUE` / `--name=VALUE` options out of
-/// `allowed`. \throws InputError for unknown options or missing values.
-Arguments parse_arguments(const std::vector<std::string>& args, std::string_view command,
-                          std::initializer_list<std::string_view> allowed) {
-  Arguments out;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "-h" || a == "--help") {
-      out.help = true;
-      continue;
-    }
-    if (a.size() < 2 || a[0] != '-') {
-      out.positional.push_back(a);
-      continue;
-    }
-    std::string name = a;
-    std::optional<std::string> value;
-    if (const auto eq = a.find('='); eq != std::string::npos) {
-      name = a.substr(0, eq);
-      value = a.substr(eq + 1);
-    }
-    bool known = false;
-    for (const std::string_view k : allowed) known = known || name == k;
-    if (!known) {
-      throw InputError("unknown option '" + one_line(name) + "' for 'stride " + std::string(command) +
-                       "' (see stride " + std::string(command) + " --help)");
-    }
-    if (!value) {
-      if (i + 1 >= args.size()) throw InputError("option " + name + " needs a value");
-      value = args[++i];
-    }
-    if (value->empty()) throw InputError("option " + name + " needs a non-empty value");
-    if (out.options.contains(name)) throw InputError("option " + name + " given twice");
-    out.options[name] = *value;
-  }
-  return out;
-}
 
 int command_simulate(const std::vector<std::string>& args) {
   const Arguments a = parse_arguments(args, "simulate", {"--out", "--backend"});
@@ -207,8 +168,13 @@ int dispatch(const std::vector<std::string>& args) {
   if (command == "simulate") return command_simulate(rest);
   if (command == "report") return command_report(rest);
   if (command == "models") return command_models(rest);
-  throw InputError("unknown command '" + one_line(command) +
-                   "' (commands: simulate, report, models; see stride --help)");
+  if (command == "orbit") return command_orbit(rest);
+  if (command == "floquet") return command_floquet(rest);
+  if (command == "basin") return command_basin(rest);
+  if (command == "continue") return command_continue(rest);
+  throw InputError(
+      "unknown command '" + one_line(command) +
+      "' (commands: simulate, report, models, orbit, floquet, basin, continue; see stride --help)");
 }
 
 }  // namespace

@@ -1,0 +1,658 @@
+#include "analysis_commands.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "error.hpp"
+#include "json.hpp"
+#include "mpi_basin.hpp"
+#include "output.hpp"
+#include "report.hpp"
+#include "stride/analysis/continuation.hpp"
+
+extern char** environ;  // NOLINT: POSIX, passed on to the figure script
+
+namespace stride::cli {
+namespace {
+
+constexpr std::string_view kAnalysisFormat =
+    R"(Analysis tables of the scenario file (see scenarios/rimless_wheel.toml):
+  [analysis]                         required by orbit, floquet, basin and continue
+  section_mode = "stance"            mode of the Poincaré section
+  section_guard = "impact"           the section is this guard's surface (pre-event states)
+  guess = [0.4727, 1.5]              full state near the section, in section_mode
+  crossings = 1                      k: period-k orbits (returns per map evaluation)
+  max_time = 20.0                    [s] per crossing before "no return"
+  failure_guards = ["roll_back"]     guards that mean the system fell
+  chart_drop = -1                    state coordinate the chart drops (-1: automatic)
+  jacobian = "variational"           "variational" | "finite_differences" (Newton and monodromy)
+  both_methods = false               monodromy by the other method too
+  solver = "stride"                  "stride" (damped Newton) | "kinsol"
+  tolerance = 1e-10                  on |P(z) - z| relative to max(1, |z|)
+  max_iterations = 40
+  line_search = true
+  max_halvings = 10
+  [basin]                            required by basin
+  sampling = "grid"                  "grid" | "random" | "halton"
+  axes = ["theta_dot"]               chart coordinates varied (names or indices), others at the orbit
+  ranges = [[0.0, 4.0]]              [lower, upper] per axis (absolute chart coordinates)
+  resolution = [401]                 grid points per axis (grid)
+  samples = 1000                     number of points (random, halton)
+  seed = 1                           random
+  steps = 60                         Poincaré-map iterations per sample
+  tolerance = 1e-6                   converged when within this of the orbit (chart, max-norm)
+  divergence_bound = 1e3             farther from the orbit than this: no_return (default: none)
+  line_axis = 0                      index into axes of the line of the basin extent (grid)
+  threads = 1                        default of --threads (0: all cores)
+  [continuation]                     required by continue
+  parameter = "slope"                a model parameter (see `stride models`)
+  start = 0.04
+  stop = 0.2
+  steps = 16                         intervals: steps + 1 orbits
+)";
+
+constexpr std::string_view kOrbitUsage =
+    R"(usage: stride orbit SCENARIO.toml [--out DIR] [--backend cvode|odeint]
+
+Finds the periodic orbit of the scenario's [analysis] section: damped Newton on P(z) - z in the
+section's chart, from `guess`, with P the Poincaré map computed by simulating the full model.
+Writes DIR/<name>_orbit.json (default DIR "out"): converged, reason, state, chart_state, period,
+monodromy (and monodromy_other with both_methods), multipliers [[re, im], ...], spectral_radius,
+verdict (stable | unstable), residual_history, iterations, map_evaluations; prints one line.
+Exit codes: 0 converged, 1 not converged or runtime failure (the JSON is still written), 2 bad input.
+
+options:
+  --out DIR                output directory (created if needed)
+  --backend NAME           override [solver] backend: cvode | odeint
+  -h, --help               show this help
+
+)";
+
+constexpr std::string_view kFloquetUsage =
+    R"(usage: stride floquet SCENARIO.toml [--out DIR] [--backend cvode|odeint]
+
+Finds the periodic orbit of [analysis] as `stride orbit` does and computes its monodromy matrix
+both ways — (b) variational equations with the saltation matrix at every event and (a) central
+differences of the Poincaré map — with the Floquet multipliers of each, their relative
+difference, the full-state multipliers (the trivial one identified) and the convergence rate.
+Writes DIR/<name>_floquet.json (default DIR "out") and prints one line. Exit codes as orbit.
+
+options:
+  --out DIR                output directory (created if needed)
+  --backend NAME           override [solver] backend: cvode | odeint
+  -h, --help               show this help
+
+)";
+
+constexpr std::string_view kBasinUsage =
+    R"(usage: stride basin SCENARIO.toml [--out DIR] [--threads N] [--checkpoint FILE] [--backend cvode|odeint]
+
+Finds the periodic orbit of [analysis], samples initial conditions on its section as [basin]
+says, iterates the Poincaré map from each (full simulation) and classifies it: converged, fell,
+no_return, zeno, solver_failure, not_converged, off_section. Writes into DIR (default "out"):
+  <name>_basin.csv    index,<axes>,class,steps,distance: one row per sample
+  <name>_basin.json   orbit, options, per-class counts, basin fraction, the extent [lo, hi] along
+                      the line through the orbit and the relative basin size s_B = (hi - lo)/|z*|
+                      (Bauer et al. 2016, eq. (62)), samples/s
+  <name>_basin.png    the classified line or slice (scripts/plot_basin.py; skipped, with a note,
+                      without /usr/bin/python3 and matplotlib; $STRIDE_PYTHON overrides it)
+A progress bar goes to stderr when it is a terminal. The result is the same for any --threads.
+Under `mpirun -np N stride basin ...` (a build with MPI) rank r computes samples r, r+N, ... and
+rank 0 writes the same files as a serial run.
+
+options:
+  --out DIR                output directory (created if needed)
+  --threads N              worker threads per process (default [basin] threads, else 1; 0: all cores)
+  --checkpoint FILE        append finished samples to FILE and skip those it already holds, so
+                           that a killed run (SIGINT, SIGKILL) resumes; a FILE from another run
+                           (other scenario or options) is refused. Under MPI: FILE.rank<r>.
+  --backend NAME           override [solver] backend: cvode | odeint
+  -h, --help               show this help
+
+)";
+
+constexpr std::string_view kContinueUsage =
+    R"(usage: stride continue SCENARIO.toml [--out DIR] [--backend cvode|odeint]
+
+Natural-parameter continuation of the periodic orbit of [analysis] in the model parameter of
+[continuation], from start to stop in `steps` intervals; each orbit's guess is the previous
+orbit (extrapolated). Writes DIR/<name>_continuation.json (per point: parameter, converged, state,
+period, multipliers [[re, im], ...], spectral_radius, stable, bifurcation: none | fold |
+period_doubling | neimark_sacker) and DIR/<name>_continuation.csv, and prints one line.
+Exit codes: 0 every point converged, 1 the continuation stopped early (files still written), 2 bad input.
+
+options:
+  --out DIR                output directory (created if needed)
+  --backend NAME           override [solver] backend: cvode | odeint
+  -h, --help               show this help
+
+)";
+
+/// Loads the scenario of a one-positional analysis command and checks that it has [analysis].
+Scenario load_analysis_scenario(const Arguments& a, std::string_view command) {
+  if (a.positional.size() != 1) {
+    throw InputError(
+        a.positional.empty()
+            ? std::string(command) + " needs a scenario file (see stride " + std::string(command) + " --help)"
+            : std::string(command) + " takes one scenario file, got " + std::to_string(a.positional.size()));
+  }
+  if (a.options.contains("--backend")) parse_backend(a.options.at("--backend"));
+  Scenario s = load_scenario(a.positional.front());
+  if (a.options.contains("--backend")) override_backend(s, a.options.at("--backend"));
+  if (!s.analysis) {
+    throw InputError(s.path.string() +
+                     ": missing table [analysis] (section_mode, section_guard, guess), needed by stride " +
+                     std::string(command));
+  }
+  return s;
+}
+
+std::filesystem::path out_dir_of(const Arguments& a) {
+  return a.options.contains("--out") ? std::filesystem::path(a.options.at("--out"))
+                                     : std::filesystem::path("out");
+}
+
+std::ofstream open_output(const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw RuntimeFailure("cannot write " + path.string());
+  return out;
+}
+
+void close_output(std::ofstream& out, const std::filesystem::path& path) {
+  out << "\n";
+  out.close();
+  if (!out) throw RuntimeFailure("error while writing " + path.string());
+}
+
+void write_matrix(JsonWriter& json, const hybrid::Matrix& m) {
+  json.begin_array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) json.value(hybrid::Vector(m.row(i).transpose()));
+  json.end_array();
+}
+
+void write_complex(JsonWriter& json, const Eigen::VectorXcd& v) {
+  json.begin_array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) json.value(hybrid::Vector{{v[i].real(), v[i].imag()}});
+  json.end_array();
+}
+
+std::string_view method_name(analysis::JacobianMethod m) {
+  return m == analysis::JacobianMethod::kVariational ? "variational" : "finite_differences";
+}
+
+std::string_view verdict(const analysis::PeriodicOrbit& orbit) {
+  if (!orbit.converged || orbit.floquet.multipliers.size() == 0) return "unknown";
+  return orbit.floquet.stable ? "stable" : "unstable";
+}
+
+std::string multipliers_text(const Eigen::VectorXcd& v) {
+  std::string out;
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (i > 0) out += ", ";
+    out += format_rounded(v[i].real(), 8);
+    if (v[i].imag() != 0.0)
+      out += (v[i].imag() > 0 ? "+" : "-") + format_rounded(std::abs(v[i].imag()), 8) + "i";
+  }
+  return out;
+}
+
+double relative_difference(const hybrid::Matrix& a, const hybrid::Matrix& b) {
+  if (a.size() == 0 || b.size() == 0 || a.rows() != b.rows() || a.cols() != b.cols()) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const double scale = std::max(b.lpNorm<Eigen::Infinity>(), 1e-300);
+  return (a - b).lpNorm<Eigen::Infinity>() / scale;
+}
+
+void write_header(JsonWriter& json, const Scenario& s) {
+  json.field("scenario", s.name).field("model", s.model);
+  json.key("parameters").begin_object();
+  for (const auto& [k, v] : s.parameters) json.field(k, v);
+  json.end_object();
+  json.field("solver", describe_solver(s.options));
+  json.key("section").begin_object();
+  json.field("mode", s.analysis->section.mode).field("guard", s.analysis->section.guard);
+  json.field("crossings", s.analysis->poincare.crossings).field("max_time", s.analysis->poincare.max_time);
+  json.field("failure_guards", s.analysis->poincare.failure_guards);
+  json.end_object();
+}
+
+/// The orbit's fields (inside an open object).
+void write_orbit_fields(JsonWriter& json, const Scenario& s, const analysis::PeriodicOrbit& o, bool floquet) {
+  const AnalysisConfig& a = *s.analysis;
+  json.field("converged", o.converged).field("reason", o.reason);
+  json.field("iterations", o.iterations).field("map_evaluations", o.map_evaluations);
+  json.field("chart_names", a.chart_names);
+  json.field("guess", a.guess);
+  json.field("state", o.state).field("chart_state", o.chart_state).field("period", o.period);
+  json.field("jacobian", method_name(a.orbit.jacobian));
+  json.key("monodromy");
+  write_matrix(json, o.monodromy);
+  if (o.full_monodromy.size() > 0) {
+    json.key("full_monodromy");
+    write_matrix(json, o.full_monodromy);
+  }
+  json.key("multipliers");
+  write_complex(json, o.floquet.multipliers);
+  json.field("spectral_radius", o.floquet.spectral_radius);
+  json.field("verdict", verdict(o));
+  if (o.monodromy_other.size() > 0) {
+    const analysis::JacobianMethod other = a.orbit.jacobian == analysis::JacobianMethod::kVariational
+                                               ? analysis::JacobianMethod::kFiniteDifferences
+                                               : analysis::JacobianMethod::kVariational;
+    json.key("monodromy_other").begin_object();
+    json.field("method", method_name(other));
+    json.key("matrix");
+    write_matrix(json, o.monodromy_other);
+    json.key("multipliers");
+    write_complex(json, analysis::floquet_analysis(o.monodromy_other).multipliers);
+    json.field("relative_difference", relative_difference(o.monodromy, o.monodromy_other));
+    json.end_object();
+  }
+  if (floquet) {
+    json.key("full_multipliers");
+    write_complex(json, o.floquet.full_multipliers);
+    json.field("trivial_index", o.floquet.trivial_index);
+    json.field("digits_per_step", o.floquet.digits_per_step);
+  }
+  json.key("residual_history").begin_array();
+  for (const double r : o.residual_history) json.value(r);
+  json.end_array();
+}
+
+analysis::PeriodicOrbit solve_orbit(const Scenario& s, analysis::OrbitOptions options) {
+  try {
+    analysis::PoincareMap map(s.instance.system, s.analysis->section, poincare_options(s));
+    return analysis::find_periodic_orbit(map, s.analysis->guess, options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.path.string() + ": [analysis]: " + e.what());
+  }
+}
+
+int orbit_command(const std::vector<std::string>& args, bool floquet) {
+  const std::string_view command = floquet ? "floquet" : "orbit";
+  const Arguments a = parse_arguments(args, command, {"--out", "--backend"});
+  if (a.help) {
+    std::cout << (floquet ? kFloquetUsage : kOrbitUsage) << kAnalysisFormat;
+    return kExitOk;
+  }
+  const Scenario s = load_analysis_scenario(a, command);
+  const std::filesystem::path out_dir = out_dir_of(a);
+  make_output_dir(out_dir);
+  analysis::OrbitOptions options = s.analysis->orbit;
+  if (floquet) options.both_methods = true;
+  const analysis::PeriodicOrbit o = solve_orbit(s, options);
+
+  const auto path = out_dir / (s.name + (floquet ? "_floquet.json" : "_orbit.json"));
+  std::ofstream out = open_output(path);
+  JsonWriter json(out);
+  json.begin_object();
+  write_header(json, s);
+  write_orbit_fields(json, s, o, floquet);
+  json.end_object();
+  close_output(out, path);
+
+  if (!o.converged) {
+    std::cerr << "stride: error: " << s.name << ": no periodic orbit: " << one_line(o.reason)
+              << " (results written to " << path.string() << ")\n";
+    return kExitRuntime;
+  }
+  std::ostringstream line;
+  line << s.name << ": periodic orbit converged in " << o.iterations << " iterations (residual "
+       << format_rounded(o.residual_history.empty() ? 0.0 : o.residual_history.back(), 3) << "), period "
+       << format_rounded(o.period, 10) << " s, multipliers " << multipliers_text(o.floquet.multipliers)
+       << " (" << method_name(s.analysis->orbit.jacobian) << ")";
+  if (o.monodromy_other.size() > 0) {
+    line << ", other method agrees to "
+         << format_rounded(relative_difference(o.monodromy, o.monodromy_other), 2) << " relative";
+  }
+  line << ", spectral radius " << format_rounded(o.floquet.spectral_radius, 8) << ": " << verdict(o);
+  std::cout << line.str() << "\n";
+  return kExitOk;
+}
+
+std::filesystem::path python_interpreter() {
+  if (const char* env = std::getenv("STRIDE_PYTHON"); env && *env) return env;
+  return "/usr/bin/python3";
+}
+
+/// Runs `python script args...` (its stdout to our stderr). Returns "" on success, else why not.
+std::string run_script(const std::filesystem::path& python, const std::filesystem::path& script,
+                       const std::vector<std::string>& script_args) {
+  if (::access(python.c_str(), X_OK) != 0) return "Python interpreter " + python.string() + " not found";
+  if (!std::filesystem::is_regular_file(script)) return "figure script " + script.string() + " not found";
+  std::vector<std::string> all{python.string(), script.string()};
+  all.insert(all.end(), script_args.begin(), script_args.end());
+  std::vector<char*> argv;
+  for (std::string& s : all) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
+  pid_t pid = 0;
+  std::cout.flush();
+  std::cerr.flush();
+  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return "cannot start " + python.string() + ": " + std::strerror(rc);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return std::string("waiting for the figure script failed: ") + std::strerror(errno);
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
+    return "numpy/matplotlib are not available to " + python.string();
+  if (WIFEXITED(status)) return "plot_basin.py failed with exit code " + std::to_string(WEXITSTATUS(status));
+  return "plot_basin.py was killed by a signal";
+}
+
+std::string checkpoint_tag(const Scenario& s) {
+  std::ostringstream tag;
+  tag << "model=" << s.model;
+  for (const auto& [k, v] : s.parameters) tag << ";" << k << "=" << format_number(v);
+  tag << ";section=" << s.analysis->section.mode << "/" << s.analysis->section.guard;
+  return tag.str();
+}
+
+}  // namespace
+
+int command_orbit(const std::vector<std::string>& args) { return orbit_command(args, false); }
+int command_floquet(const std::vector<std::string>& args) { return orbit_command(args, true); }
+
+bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool print_help) {
+  const Arguments a = parse_arguments(args, "basin", {"--out", "--backend", "--threads", "--checkpoint"});
+  if (a.help) {
+    if (print_help) std::cout << kBasinUsage << kAnalysisFormat;
+    return false;
+  }
+  std::optional<int> threads;
+  if (a.options.contains("--threads")) {
+    const std::string& t = a.options.at("--threads");
+    int n = -1;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), n);
+    if (ec != std::errc() || end != t.data() + t.size() || n < 0 || n > 1024) {
+      throw InputError("--threads must be an integer in [0, 1024], got '" + one_line(t) + "'");
+    }
+    threads = n;
+  }
+  job.scenario = load_analysis_scenario(a, "basin");
+  const Scenario& s = job.scenario;
+  if (!s.basin)
+    throw InputError(s.path.string() + ": missing table [basin] (axes, ranges, ...), needed by stride basin");
+  job.out_dir = out_dir_of(a);
+  job.options = s.basin->options;
+  if (threads) job.options.threads = *threads;
+  if (a.options.contains("--checkpoint")) job.options.checkpoint = a.options.at("--checkpoint");
+  job.options.checkpoint_tag = checkpoint_tag(s);
+  job.options.progress = true;
+  try {
+    job.factory = analysis::make_map_factory(s.instance.system, s.analysis->section, poincare_options(s));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.path.string() + ": [analysis]: " + e.what());
+  }
+  return true;
+}
+
+analysis::PeriodicOrbit find_job_orbit(const BasinJob& job) {
+  analysis::PeriodicOrbit o = solve_orbit(job.scenario, job.scenario.analysis->orbit);
+  if (!o.converged) {
+    throw RuntimeFailure(job.scenario.name + ": no periodic orbit to take the basin of: " + o.reason);
+  }
+  return o;
+}
+
+int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
+                     const analysis::BasinResult& r, int ranks) {
+  const Scenario& s = job.scenario;
+  const analysis::BasinOptions& o = job.options;
+  const std::vector<std::string>& names = s.basin->axis_names;
+  make_output_dir(job.out_dir);
+  const auto csv = job.out_dir / (s.name + "_basin.csv");
+  const auto json_path = job.out_dir / (s.name + "_basin.json");
+  const auto png = job.out_dir / (s.name + "_basin.png");
+  try {
+    analysis::write_basin_csv(r, csv, names);
+  } catch (const std::runtime_error& e) {
+    throw RuntimeFailure(e.what());
+  }
+  const long n = static_cast<long>(r.samples.size());
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const double rate = r.wall_seconds > 0 ? static_cast<double>(r.computed) / r.wall_seconds : 0.0;
+  {
+    std::ofstream out = open_output(json_path);
+    JsonWriter json(out);
+    json.begin_object();
+    write_header(json, s);
+    json.key("orbit").begin_object();
+    json.field("state", orbit.state)
+        .field("chart_state", r.orbit_chart)
+        .field("chart_names", s.analysis->chart_names);
+    json.field("period", orbit.period);
+    json.key("multipliers");
+    write_complex(json, orbit.floquet.multipliers);
+    json.field("spectral_radius", orbit.floquet.spectral_radius).field("verdict", verdict(orbit));
+    json.end_object();
+    json.key("options").begin_object();
+    json.field("sampling", to_string(o.sampling));
+    json.key("axes").begin_array();
+    for (const int ax : o.axes) json.value(ax);
+    json.end_array();
+    json.field("axis_names", names);
+    json.key("ranges").begin_array();
+    for (size_t i = 0; i < o.lower.size(); ++i) json.value(hybrid::Vector{{o.lower[i], o.upper[i]}});
+    json.end_array();
+    if (o.sampling == analysis::BasinSampling::kGrid) {
+      json.key("resolution").begin_array();
+      for (const int x : o.resolution) json.value(x);
+      json.end_array();
+    } else {
+      json.field("samples", o.samples);
+      if (o.sampling == analysis::BasinSampling::kRandom) json.field("seed", static_cast<long>(o.seed));
+    }
+    json.field("steps", o.max_steps)
+        .field("tolerance", o.tolerance)
+        .field("divergence_bound", o.divergence_bound);
+    json.end_object();
+    json.field("samples", n).field("computed", r.computed).field("resumed", r.resumed);
+    json.key("counts").begin_object();
+    for (int c = 0; c < analysis::kSampleClassCount; ++c)
+      json.field(to_string(static_cast<analysis::SampleClass>(c)), r.counts[static_cast<size_t>(c)]);
+    json.end_object();
+    json.field("basin_fraction", r.basin_fraction);
+    json.key("extent").begin_object();
+    json.field("valid", r.extent.valid);
+    if (o.sampling == analysis::BasinSampling::kGrid) {
+      json.field("axis", r.extent.axis).field("axis_name", names[static_cast<size_t>(o.line_axis)]);
+      json.field("orbit", r.extent.orbit).field("offset", r.extent.offset);
+      json.field("lo", r.extent.lo).field("hi", r.extent.hi);
+      json.field("lo_outer", r.extent.lo_outer).field("hi_outer", r.extent.hi_outer);
+      json.field("lo_bounded", !std::isnan(r.extent.lo_outer))
+          .field("hi_bounded", !std::isnan(r.extent.hi_outer));
+      json.field("relative_size", r.extent.relative_size);
+      json.field("line_samples", r.extent.line_samples);
+    }
+    json.end_object();
+    json.field("threads", threads).field("mpi_ranks", ranks);
+    json.field("wall_seconds", r.wall_seconds).field("samples_per_second", rate);
+    json.field("csv", csv.filename().string()).field("figure", png.filename().string());
+    json.end_object();
+    close_output(out, json_path);
+  }
+  std::error_code ec;
+  std::filesystem::remove(png, ec);
+  const std::string figure = run_script(python_interpreter(), data_dir() / "scripts" / "plot_basin.py",
+                                        {csv.string(), json_path.string(), png.string()});
+
+  std::ostringstream line;
+  line << s.name << ": basin of " << n << " samples (" << r.computed << " computed, " << r.resumed
+       << " from the checkpoint) in " << format_rounded(r.wall_seconds, 3) << " s ("
+       << format_rounded(rate, 4) << " samples/s, ";
+  if (ranks > 1) line << ranks << " MPI ranks x ";
+  line << threads << (threads == 1 ? " thread" : " threads") << "):";
+  bool first = true;
+  for (int c = 0; c < analysis::kSampleClassCount; ++c) {
+    if (r.counts[static_cast<size_t>(c)] == 0) continue;
+    line << (first ? " " : ", ") << to_string(static_cast<analysis::SampleClass>(c)) << " "
+         << r.counts[static_cast<size_t>(c)];
+    first = false;
+  }
+  line << "; basin fraction " << format_rounded(r.basin_fraction, 6);
+  if (r.extent.valid) {
+    line << "; along " << names[static_cast<size_t>(o.line_axis)] << ": [" << format_rounded(r.extent.lo, 8)
+         << ", " << format_rounded(r.extent.hi, 8) << "], s_B "
+         << (std::isnan(r.extent.hi_outer) || std::isnan(r.extent.lo_outer) ? ">= " : "= ")
+         << format_rounded(r.extent.relative_size, 6);
+  } else if (o.sampling == analysis::BasinSampling::kGrid) {
+    line << "; the grid point nearest the orbit did not converge";
+  }
+  if (!figure.empty()) line << " (figure skipped: " << figure << ")";
+  std::cout << line.str() << "\n";
+  return kExitOk;
+}
+
+int command_basin(const std::vector<std::string>& args) {
+  if (launched_by_mpirun()) return command_basin_mpi(args);
+  return command_basin_serial(args);
+}
+
+int command_basin_serial(const std::vector<std::string>& args) {
+  BasinJob job;
+  if (!load_basin_job(args, job)) return kExitOk;
+  make_output_dir(job.out_dir);
+  const analysis::PeriodicOrbit orbit = find_job_orbit(job);
+  analysis::BasinResult result;
+  try {
+    result = analysis::basin_of_attraction(job.factory, orbit, job.options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(job.scenario.path.string() + ": [basin]: " + e.what());
+  } catch (const std::runtime_error& e) {  // checkpoint problems
+    throw RuntimeFailure(e.what());
+  }
+  return finish_basin_job(job, orbit, result, 1);
+}
+
+int command_continue(const std::vector<std::string>& args) {
+  const Arguments a = parse_arguments(args, "continue", {"--out", "--backend"});
+  if (a.help) {
+    std::cout << kContinueUsage << kAnalysisFormat;
+    return kExitOk;
+  }
+  const Scenario s = load_analysis_scenario(a, "continue");
+  if (!s.continuation) {
+    throw InputError(
+        s.path.string() +
+        ": missing table [continuation] (parameter, start, stop, steps), needed by stride continue");
+  }
+  const ContinuationConfig& c = *s.continuation;
+  const std::filesystem::path out_dir = out_dir_of(a);
+  make_output_dir(out_dir);
+  const models::ModelInfo& info = models::find_model(s.model);
+  const analysis::SystemFamily family = [&](double p) {
+    models::ParameterSet set = s.overrides;
+    set[c.parameter] = p;
+    return info.make(models::merge_parameters(info, set)).system;
+  };
+  analysis::ContinuationResult result;
+  try {
+    result = analysis::continue_orbit(family, s.analysis->section, poincare_options(s), s.analysis->guess,
+                                      c.options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.path.string() + ": [continuation]: " + e.what());
+  }
+
+  const auto json_path = out_dir / (s.name + "_continuation.json");
+  {
+    std::ofstream out = open_output(json_path);
+    JsonWriter json(out);
+    json.begin_object();
+    write_header(json, s);
+    json.field("parameter", c.parameter).field("start", c.options.start).field("stop", c.options.stop);
+    json.field("steps", c.options.steps).field("completed", result.completed).field("reason", result.reason);
+    json.field("chart_names", s.analysis->chart_names);
+    json.key("points").begin_array();
+    for (const analysis::ContinuationPoint& p : result.points) {
+      json.begin_object();
+      json.field("parameter", p.parameter)
+          .field("converged", p.orbit.converged)
+          .field("reason", p.orbit.reason);
+      json.field("state", p.orbit.state)
+          .field("chart_state", p.orbit.chart_state)
+          .field("period", p.orbit.period);
+      json.key("multipliers");
+      write_complex(json, p.orbit.floquet.multipliers);
+      json.field("spectral_radius", p.orbit.floquet.spectral_radius).field("stable", p.orbit.floquet.stable);
+      json.field("bifurcation", to_string(p.bifurcation));
+      json.field("iterations", p.orbit.iterations);
+      json.end_object();
+    }
+    json.end_array();
+    json.end_object();
+    close_output(out, json_path);
+  }
+  const auto csv_path = out_dir / (s.name + "_continuation.csv");
+  {
+    std::ofstream out = open_output(csv_path);
+    const int dim =
+        s.instance.system->mode(s.instance.system->mode_index(s.analysis->section.mode)).dimension;
+    std::vector<std::string> names = s.instance.state_names;
+    if (static_cast<int>(names.size()) != dim || s.analysis->section.mode != s.instance.initial_mode) {
+      names.clear();
+      for (int i = 0; i < dim; ++i) names.push_back("x" + std::to_string(i));
+    }
+    out << c.parameter;
+    for (const std::string& nm : names) out << "," << nm;
+    out << ",period,spectral_radius,stable,bifurcation,converged";
+    for (const analysis::ContinuationPoint& p : result.points) {
+      out << "\n" << format_number(p.parameter);
+      for (int i = 0; i < dim; ++i)
+        out << "," << (i < p.orbit.state.size() ? format_number(p.orbit.state[i]) : "");
+      out << "," << format_number(p.orbit.period) << "," << format_number(p.orbit.floquet.spectral_radius)
+          << "," << (p.orbit.floquet.stable ? 1 : 0) << "," << to_string(p.bifurcation) << ","
+          << (p.orbit.converged ? 1 : 0);
+    }
+    close_output(out, csv_path);
+  }
+
+  int bifurcations = 0;
+  std::string where;
+  for (const analysis::ContinuationPoint& p : result.points) {
+    if (p.bifurcation == analysis::Bifurcation::kNone) continue;
+    ++bifurcations;
+    where += (where.empty() ? "" : ", ") + std::string(to_string(p.bifurcation)) + " at " + c.parameter +
+             " = " + format_rounded(p.parameter, 8);
+  }
+  if (!result.completed) {
+    std::cerr << "stride: error: " << s.name << ": continuation stopped after " << result.points.size()
+              << " of " << c.options.steps + 1 << " points: " << one_line(result.reason)
+              << " (results written to " << json_path.string() << ")\n";
+    return kExitRuntime;
+  }
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
+  for (const auto& p : result.points) {
+    rmin = std::min(rmin, p.orbit.floquet.spectral_radius);
+    rmax = std::max(rmax, p.orbit.floquet.spectral_radius);
+  }
+  std::cout << s.name << ": continuation in " << c.parameter << " from " << format_number(c.options.start)
+            << " to " << format_number(c.options.stop) << ": " << result.points.size()
+            << " orbits, spectral radius " << format_rounded(rmin, 6) << " .. " << format_rounded(rmax, 6)
+            << "; "
+            << (bifurcations == 0 ? std::string("no bifurcation")
+                                  : std::to_string(bifurcations) + " bifurcation(s): " + where)
+            << "\n";
+  return kExitOk;
+}
+
+}  // namespace stride::cli

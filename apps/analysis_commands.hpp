@@ -1,0 +1,60 @@
+#pragma once
+/// \file analysis_commands.hpp
+/// The analysis commands of the `stride` program: `orbit`, `floquet`, `basin` and `continue`,
+/// on the [analysis], [basin] and [continuation] tables of a scenario file.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "args.hpp"
+#include "scenario.hpp"
+#include "stride/analysis/basin.hpp"
+#include "stride/analysis/periodic_orbit.hpp"
+
+namespace stride::cli {
+
+/// `stride orbit SCENARIO.toml [--out DIR] [--backend B]`: the periodic orbit (damped Newton on
+/// the Poincaré map of [analysis]) → <name>_orbit.json. Exit 1 if Newton does not converge.
+int command_orbit(const std::vector<std::string>& args);
+
+/// `stride floquet SCENARIO.toml [--out DIR] [--backend B]`: the orbit with its monodromy by
+/// both methods (variational with saltation matrices, central differences), both sets of
+/// Floquet multipliers and the full-state ones → <name>_floquet.json.
+int command_floquet(const std::vector<std::string>& args);
+
+/// `stride basin SCENARIO.toml [--out DIR] [--threads N] [--checkpoint FILE] [--backend B]`:
+/// the orbit, then its basin of [basin] (analysis::basin_of_attraction) → <name>_basin.csv,
+/// <name>_basin.json and <name>_basin.png (scripts/plot_basin.py). Under `mpirun` (when built
+/// with MPI) the samples are spread over the ranks (see mpi_basin.hpp).
+int command_basin(const std::vector<std::string>& args);
+
+/// `stride basin` in this process only (what command_basin does outside mpirun).
+int command_basin_serial(const std::vector<std::string>& args);
+
+/// `stride continue SCENARIO.toml [--out DIR] [--backend B]`: natural-parameter continuation
+/// of the orbit in [continuation] parameter → <name>_continuation.json and .csv.
+int command_continue(const std::vector<std::string>& args);
+
+/// Everything `stride basin` needs before it samples, shared by the serial and MPI runs.
+struct BasinJob {
+  Scenario scenario;
+  std::filesystem::path out_dir;
+  analysis::BasinOptions options;  ///< [basin] with --threads, --checkpoint, tag and progress applied
+  analysis::PoincareMapFactory factory;
+};
+
+/// Parses `stride basin` arguments and loads the scenario. Returns false for --help (after
+/// printing it if `print_help`). \throws InputError on bad input.
+bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool print_help = true);
+
+/// Finds the orbit of the job's [analysis]. \throws RuntimeFailure (one line) if it does not
+/// converge.
+analysis::PeriodicOrbit find_job_orbit(const BasinJob& job);
+
+/// Writes <name>_basin.csv / .json / .png for `result` and prints the one-line summary.
+/// `ranks` is the number of MPI ranks (1 serial). Returns the exit code.
+int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
+                     const analysis::BasinResult& result, int ranks);
+
+}  // namespace stride::cli
