@@ -11,3 +11,8 @@ target_link_libraries(bench_events PRIVATE stride_hybrid stride_models benchmark
 # linear solvers, with Google Benchmark's complexity fit.
 add_executable(bench_klu klu_bench.cpp)
 target_link_libraries(bench_klu PRIVATE stride_hybrid stride_models benchmark::benchmark stride_warnings)
+
+# bench_monodromy: monodromy by finite differences (a) vs variational equations (b) against one
+# Poincaré-map evaluation, on an oscillator chain of dimension 4, 10, 20 (issue #3).
+add_executable(bench_monodromy monodromy_bench.cpp)
+target_link_libraries(bench_monodromy PRIVATE stride_analysis benchmark::benchmark stride_warnings)

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Summarizes one run of bench_events and bench_klu (their Google Benchmark JSON output).
+"""Summarizes one run of bench_events, bench_klu and bench_monodromy (their Google Benchmark
+JSON output).
 
-Usage: bench/summarize.py bench/results/events.json bench/results/klu.json
+Usage: bench/summarize.py bench/results/events.json bench/results/klu.json bench/results/monodromy.json
 
 Prints, from that one run only:
   * linear solvers on the impact chain: wall time per run of every solver and N, the ratio
@@ -9,8 +10,12 @@ Prints, from that one run only:
     exponent p of time ~ N^p (log-log least squares) of every solver, per run and per step;
   * events: per back end, RHS evaluations, wall time and guard evaluations per event for the
     bouncing ball and the oscillator, and the extra RHS fraction of event location
-    (pass-through) and of restarts, relative to the same run without a guard.
-Either file may be omitted by passing only the other (recognised by the benchmark names).
+    (pass-through) and of restarts, relative to the same run without a guard;
+  * monodromy (issue #3): per state dimension n, model variant and integrator, the cost of
+    (a) finite differences and (b) variational equations in Poincare-map evaluations (CPU-time
+    ratios measured interleaved in the same benchmark), against 2(n-1) + 1 for (a) and the
+    target <= 3 for (b) at n <= 10, and the (a)-(b) and method-exact Jacobian differences.
+Any file may be omitted (each is recognised by its benchmark names).
 """
 
 import json
@@ -202,6 +207,90 @@ def summarize_events(all_rows):
     print()
 
 
+MONODROMY_TARGET = 3.0  # issue #3: (b) at most 3 map evaluations' worth of time for n <= 10
+MONODROMY_TARGET_MAX_N = 10
+
+
+def summarize_monodromy(all_rows):
+    rows = [r for r in all_rows if r.get("run_type") == "iteration"]
+    table = {}
+    for row in rows:
+        parts = row["name"].split("/")
+        if parts[-1] == "manual_time":
+            parts = parts[:-1]
+        _, op, variant, integrator, n = parts
+        table.setdefault((variant, integrator), {}).setdefault(int(n), {})[op] = row
+    variants = [v for v in ("analytic", "numeric_jac") if any(k[0] == v for k in table)]
+    variants += sorted({k[0] for k in table} - set(variants))
+    integrators = [i for i in ("cvode_bdf", "cvode_adams", "cvode_bdf_band") if any(k[1] == i for k in table)]
+    integrators += sorted({k[1] for k in table} - set(integrators))
+    keys = [(v, i) for v in variants for i in integrators if (v, i) in table]
+    all_n = sorted({n for k in keys for n in table[k]})
+
+    def get(key, n, op, field):
+        row = table.get(key, {}).get(n, {}).get(op)
+        return row.get(field) if row is not None else None
+
+    def fmt(value, spec):
+        return format(value, spec) if value is not None else "-"
+
+    def label(key):
+        variant, integrator = key
+        return ("numjac" if variant == "numeric_jac" else variant) + "/" + integrator.replace("cvode_", "")
+
+    print("Monodromy (issue #3): oscillator chain of dimension n, rtol 1e-10, atol 1e-12")
+    print("  (a) = jacobian_finite_differences, 2(n-1)+1 map evaluations; (b) = jacobian_variational,")
+    print("  one run of the n(n+1)-dimensional variational system. a/map, b/map: CPU time of one call")
+    print("  over the CPU time of one map.evaluate, measured interleaved (wall-time ratios in brackets).")
+    print(f"  Target: b/map <= {MONODROMY_TARGET:g} for n <= {MONODROMY_TARGET_MAX_N}."
+          " analytic: Flow::jacobian given; numjac (numeric_jac): none, central differences.")
+    print("  cvode_bdf_band: diagnostic, BDF with the banded solver at half-bandwidth n-1 (covers the")
+    print("  block-diagonal Newton Jacobian of the variational system; dense for the map).")
+    print()
+    print("  b/map, (b) in map evaluations:")
+    header = "  " + f"{'n':>4}" + "".join(f"{label(k):>22}" for k in keys)
+    print(header)
+    for n in all_n:
+        line = f"  {n:>4}"
+        for key in keys:
+            b = get(key, n, "variational", "b_in_map_evals")
+            bw = get(key, n, "variational", "b_in_map_evals_wall")
+            mark = ""
+            if b is not None and n <= MONODROMY_TARGET_MAX_N:
+                mark = " ok" if b <= MONODROMY_TARGET else " !"
+            cell = f"{fmt(b, '.2f')} [{fmt(bw, '.2f')}]{mark}" if b is not None else "-"
+            line += f"{cell:>22}"
+        print(line)
+    print("  (ok / !: meets / misses the target)")
+    print()
+    print("  a/map, (a) in map evaluations (expected 2(n-1)+1):")
+    print("  " + f"{'n':>4}{'2(n-1)+1':>9}" + "".join(f"{label(k):>22}" for k in keys))
+    for n in all_n:
+        line = f"  {n:>4}{2 * (n - 1) + 1:>9}"
+        for key in keys:
+            a = get(key, n, "fd", "a_in_map_evals")
+            aw = get(key, n, "fd", "a_in_map_evals_wall")
+            cell = f"{fmt(a, '.2f')} [{fmt(aw, '.2f')}]" if a is not None else "-"
+            line += f"{cell:>22}"
+        print(line)
+    print()
+    print("  per configuration: wall time per call [ms], b/a = (b) time / (a) time, and accuracy of the")
+    print("  chart Jacobians (max abs entry difference; |J| ~ 1): (a) vs (b), each vs the closed form")
+    print(f"  {'variant':>12}{'integrator':>16}{'n':>4}{'map':>9}{'(a)':>10}{'(b)':>10}{'b/a':>7}"
+          f"{'|Ja-Jb|':>10}{'|Ja-J*|':>10}{'|Jb-J*|':>10}")
+    for key in keys:
+        for n in sorted(table[key]):
+            ops = table[key][n]
+            t = {op: real_ms(row) for op, row in ops.items()}
+            ratio = t["variational"] / t["fd"] if "variational" in t and "fd" in t else None
+            print(f"  {key[0]:>12}{key[1]:>16}{n:>4}{fmt(t.get('map'), '.3f'):>9}{fmt(t.get('fd'), '.2f'):>10}"
+                  f"{fmt(t.get('variational'), '.2f'):>10}{fmt(ratio, '.2f'):>7}"
+                  f"{fmt(get(key, n, 'variational', 'max_abs_diff_ab'), '.1e'):>10}"
+                  f"{fmt(get(key, n, 'fd', 'max_abs_err_exact'), '.1e'):>10}"
+                  f"{fmt(get(key, n, 'variational', 'max_abs_err_exact'), '.1e'):>10}")
+    print()
+
+
 def main(paths):
     if not paths:
         print(__doc__)
@@ -215,6 +304,8 @@ def main(paths):
             summarize_klu([r for r in rows if r["name"].startswith("chain/")])
         if any(r["name"].startswith("events/") for r in rows):
             summarize_events([r for r in rows if r["name"].startswith("events/")])
+        if any(r["name"].startswith("monodromy/") for r in rows):
+            summarize_monodromy([r for r in rows if r["name"].startswith("monodromy/")])
     return 0
 
 
