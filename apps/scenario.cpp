@@ -474,8 +474,9 @@ BasinConfig parse_basin(const Section& t, const Scenario& s) {
         const long a = t.integer_value("axes", item, 0, std::numeric_limits<int>::max());
         if (a >= chart_dim) {
           t.bad_value("axes", item,
-                      "chart coordinate " + std::to_string(a) + " does not exist: the section has " +
-                          std::to_string(chart_dim) + " chart coordinate(s) (" + join(chart) + ")");
+                      "lists chart coordinate " + std::to_string(a) +
+                          ", which does not exist: the section has " + std::to_string(chart_dim) +
+                          " chart coordinate(s) (" + join(chart) + ")");
         }
         o.axes.push_back(static_cast<int>(a));
       }
@@ -492,6 +493,11 @@ BasinConfig parse_basin(const Section& t, const Scenario& s) {
       t.wrong_type("ranges", pair, "an array of [lower, upper] pairs");
     o.lower.push_back(t.number_value("ranges", *pair.as_array()->get(0)));
     o.upper.push_back(t.number_value("ranges", *pair.as_array()->get(1)));
+    if (!(o.lower.back() < o.upper.back())) {
+      t.bad_value("ranges", pair,
+                  "[" + format_number(o.lower.back()) + ", " + format_number(o.upper.back()) +
+                      "] must have lower < upper");
+    }
   }
   if (o.lower.size() != o.axes.size()) {
     t.bad_value("ranges", *ranges,

@@ -20,3 +20,16 @@ foreach(check help simulate simulate_odeint errors missing report report_without
                    --work ${cli_work}/${check} ${check})
   set_tests_properties(stride_cli.${check} PROPERTIES TIMEOUT 300 LABELS cli)
 endforeach()
+
+# The analysis commands (orbit, floquet, basin, continue) on scenarios/rimless_wheel.toml,
+# against the rimless wheel's closed form; `mpi` runs `mpirun -np 2 --allow-run-as-root
+# --oversubscribe stride basin` and compares with the serial CSV (skipped, exit 77, without
+# mpirun or without MPI support in this build).
+set(analysis_cli_test ${CMAKE_CURRENT_SOURCE_DIR}/analysis_cli_test.py)
+foreach(check help orbit floquet basin checkpoint progress mpi errors continue)
+  add_test(NAME stride_cli.analysis_${check}
+           COMMAND ${STRIDE_TEST_PYTHON} ${analysis_cli_test} --stride $<TARGET_FILE:stride_cli>
+                   --source ${PROJECT_SOURCE_DIR} --work ${cli_work}/analysis_${check}
+                   --mpi ${STRIDE_CLI_HAS_MPI} ${check})
+  set_tests_properties(stride_cli.analysis_${check} PROPERTIES TIMEOUT 300 LABELS cli SKIP_RETURN_CODE 77)
+endforeach()
