@@ -16,3 +16,8 @@ target_link_libraries(bench_klu PRIVATE stride_hybrid stride_models benchmark::b
 # Poincaré-map evaluation, on an oscillator chain of dimension 4, 10, 20 (issue #3).
 add_executable(bench_monodromy monodromy_bench.cpp)
 target_link_libraries(bench_monodromy PRIVATE stride_analysis benchmark::benchmark stride_warnings)
+
+# bench_basin: basin-of-attraction throughput (trajectories per second) with 1 and 2 threads
+# (issue #3); bench/run_basin_benchmarks.sh adds 2 MPI ranks of `stride basin` and the ratios.
+add_executable(bench_basin basin_bench.cpp)
+target_link_libraries(bench_basin PRIVATE stride_analysis stride_models benchmark::benchmark stride_warnings)
