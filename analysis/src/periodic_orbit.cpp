@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -71,7 +72,13 @@ PeriodicOrbit find_periodic_orbit(PoincareMap& map, const Vector& guess, const O
     orbit.iterations = solver_iterations + iter;
     if (norm <= options.tolerance) {
       orbit.converged = true;
-      orbit.reason = "converged: |P(z) - z| = " + std::to_string(norm);
+      {
+        std::ostringstream msg;
+        msg << "converged: |P(z) - z| = " << std::setprecision(3) << norm << " after " << iter
+            << " iterations";
+        orbit.reason = msg.str();
+      }
+      orbit.chart_drop = map.chart_drop();
       orbit.state = x;
       orbit.chart_state = z;
       orbit.period = j.return_time;
@@ -89,6 +96,7 @@ PeriodicOrbit find_periodic_orbit(PoincareMap& map, const Vector& guess, const O
         }
       }
       orbit.floquet = floquet_analysis(orbit.monodromy, orbit.full_monodromy);
+      map.set_reference(x, orbit.chart_drop);
       return orbit;
     }
     const Matrix a = j.chart - Matrix::Identity(z.size(), z.size());

@@ -185,13 +185,16 @@ int PoincareMap::dropped_coordinate(const Vector& x) const {
   return best;
 }
 
-void PoincareMap::set_reference(const Vector& x) {
+void PoincareMap::set_reference(const Vector& x, int drop) {
   if (x.size() != dimension_) {
     throw std::invalid_argument("PoincareMap::set_reference: expected dimension " +
                                 std::to_string(dimension_) + ", got " + std::to_string(x.size()));
   }
+  if (drop >= dimension_) {
+    throw std::invalid_argument("PoincareMap::set_reference: drop must be < " + std::to_string(dimension_));
+  }
   reference_ = x;
-  drop_ = dropped_coordinate(x);
+  drop_ = drop >= 0 ? drop : dropped_coordinate(x);
 }
 
 Vector PoincareMap::to_chart(const Vector& x) const {

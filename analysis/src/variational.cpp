@@ -22,7 +22,7 @@ namespace {
 /// dropped row −(∂g/∂z_j)/(∂g/∂x_drop) so that perturbations stay on the section.
 Matrix chart_embedding(const PoincareMap& map, const Vector& x) {
   const int n = map.dimension();
-  const int drop = map.dropped_coordinate(map.reference());
+  const int drop = map.chart_drop();
   const Vector grad = map.constraint_gradient(x);
   Matrix e = Matrix::Zero(n, n - 1);
   for (int i = 0, j = 0; i < n; ++i) {
@@ -37,7 +37,7 @@ Matrix chart_embedding(const PoincareMap& map, const Vector& x) {
 /// Rows of the kept coordinates.
 Matrix chart_rows(const PoincareMap& map, const Matrix& m) {
   const int n = map.dimension();
-  const int drop = map.dropped_coordinate(map.reference());
+  const int drop = map.chart_drop();
   Matrix out(n - 1, m.cols());
   for (int i = 0, j = 0; i < n; ++i) {
     if (i != drop) out.row(j++) = m.row(i);

@@ -50,7 +50,8 @@ struct ContinuationResult {
 
 /// Natural-parameter continuation: at each value the previous orbit (linearly extrapolated
 /// from the two before it) is the Newton guess. Stops at the first point that does not converge.
-ContinuationResult continue_orbit(const SystemFamily& family, const Section& section, const PoincareOptions& poincare,
-                                  const hybrid::Vector& guess, const ContinuationOptions& options);
+ContinuationResult continue_orbit(const SystemFamily& family, const Section& section,
+                                  const PoincareOptions& poincare, const hybrid::Vector& guess,
+                                  const ContinuationOptions& options);
 
 }  // namespace stride::analysis

@@ -35,6 +35,7 @@ struct PeriodicOrbit {
   std::string reason;              ///< why the iteration stopped
   hybrid::Vector state;            ///< full state on the section
   hybrid::Vector chart_state;      ///< section coordinates
+  int chart_drop = -1;             ///< the coordinate the chart of `monodromy` and `chart_state` drops
   double period = 0.0;             ///< return time of P^k
   hybrid::Matrix monodromy;        ///< ∂P/∂z in section coordinates (by options.jacobian)
   hybrid::Matrix full_monodromy;   ///< ∂P/∂x in full coordinates (variational method)
@@ -46,7 +47,9 @@ struct PeriodicOrbit {
 };
 
 /// Newton's method on F(z) = P(z) − z from `guess` (full coordinates, near the section; it is
-/// projected onto the section first). The map's chart is fixed at the guess.
+/// projected onto the section first). The map's chart is fixed at the guess during the
+/// iteration; on convergence its reference is moved to the orbit (same dropped coordinate), so
+/// `map.to_chart(orbit.state) == orbit.chart_state` afterwards.
 PeriodicOrbit find_periodic_orbit(PoincareMap& map, const hybrid::Vector& guess,
                                   const OrbitOptions& options = {});
 

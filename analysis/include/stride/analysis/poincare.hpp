@@ -99,9 +99,12 @@ class PoincareMap {
   /// Back to full coordinates: inserts the dropped coordinate, solving g = 0 by Newton from
   /// the value it has in `reference`. \throws std::runtime_error if that does not converge.
   [[nodiscard]] hybrid::Vector from_chart(const hybrid::Vector& z) const;
-  /// Fixes the chart (dropped coordinate and starting value) at a point of the section.
-  void set_reference(const hybrid::Vector& x);
+  /// Fixes the chart (dropped coordinate and starting value) at a point of the section; `drop`
+  /// ≥ 0 forces the dropped coordinate (else Section::chart_drop or the largest |∂g/∂x_i| at x).
+  void set_reference(const hybrid::Vector& x, int drop = -1);
   [[nodiscard]] const hybrid::Vector& reference() const { return reference_; }
+  /// The coordinate the current chart drops (fixed by set_reference).
+  [[nodiscard]] int chart_drop() const { return drop_; }
 
   [[nodiscard]] int dimension() const { return dimension_; }
   [[nodiscard]] int chart_dimension() const { return dimension_ - 1; }
