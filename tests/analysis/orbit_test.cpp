@@ -287,3 +287,53 @@ TEST(RimlessWheelOrbit, KinsolFindsTheClosedFormFixedPoint) {
 
 }  // namespace
 }  // namespace stride::testing
+
+namespace stride::testing {
+namespace {
+
+// Saltation across a change of dimension: a ball whose impact opens a 3-state mode
+// (h, v, w) with w = v⁻ remembered and decaying, and whose apex closes it again (3 → 2) with a
+// kick 0.2·w. Variational monodromy (2 → 3 → 2 saltation matrices) against central
+// differences of the map, an independent method.
+TEST(DimensionChange, VariationalMatchesFiniteDifferencesAcrossModes) {
+  const double g = 9.81;
+  hybrid::Mode fall;
+  fall.name = "fall";
+  fall.dimension = 2;
+  fall.flow.rhs = [g](double, VecRef x, VecOut dx) { dx << x[1], -g; };
+  hybrid::Guard impact;
+  impact.name = "impact";
+  impact.direction = hybrid::Crossing::kFalling;
+  impact.function = [](double, VecRef x) { return x[0]; };
+  impact.target_mode = "rise";
+  impact.reset = [](double, VecRef x) { return Vector{{x[0], -0.7 * x[1], x[1]}}; };
+  fall.guards = {impact};
+  hybrid::Mode rise;
+  rise.name = "rise";
+  rise.dimension = 3;
+  rise.flow.rhs = [g](double, VecRef x, VecOut dx) {
+    dx << x[1], -g - 0.3 * x[1] * std::abs(x[1]), -2.0 * x[2];
+  };
+  hybrid::Guard apex;
+  apex.name = "apex";
+  apex.direction = hybrid::Crossing::kFalling;
+  apex.function = [](double, VecRef x) { return x[1]; };
+  apex.target_mode = "fall";
+  apex.reset = [](double, VecRef x) { return Vector{{x[0], -0.2 * x[2]}}; };
+  rise.guards = {apex};
+  auto sys = std::make_shared<const hybrid::HybridSystem>(hybrid::HybridSystem({fall, rise}));
+  analysis::PoincareMap map(sys, analysis::Section::event("fall", "impact"), tight_options());
+  const Vector x{{0.0, -4.0}};
+  map.set_reference(x);
+  const auto b = analysis::jacobian_variational(map, x);
+  ASSERT_TRUE(b.ok()) << b.message;
+  const auto a = analysis::jacobian_finite_differences(map, x);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_EQ(b.chart.rows(), 1);
+  EXPECT_GT(std::abs(b.chart(0, 0)), 0.05);  // a non-trivial derivative
+  EXPECT_NEAR(a.chart(0, 0), b.chart(0, 0), 1e-6 * std::abs(b.chart(0, 0)));
+  EXPECT_NEAR(b.image[1], map.evaluate(x).state[1], 1e-9);
+}
+
+}  // namespace
+}  // namespace stride::testing
