@@ -12,7 +12,8 @@ add_executable(stride_cli
   report.cpp
   run.cpp
   mpi_basin.cpp
-  scenario.cpp)
+  scenario.cpp
+  stability.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::models Stride::analysis tomlplusplus::tomlplusplus
                                          stride_warnings)

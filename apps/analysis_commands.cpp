@@ -193,10 +193,7 @@ std::string_view method_name(analysis::JacobianMethod m) {
   return m == analysis::JacobianMethod::kVariational ? "variational" : "finite_differences";
 }
 
-std::string_view verdict(const analysis::PeriodicOrbit& orbit) {
-  if (!orbit.converged || orbit.floquet.multipliers.size() == 0) return "unknown";
-  return orbit.floquet.stable ? "stable" : "unstable";
-}
+std::string_view verdict(const analysis::PeriodicOrbit& orbit) { return orbit_verdict(orbit); }
 
 std::string multipliers_text(const Eigen::VectorXcd& v) {
   std::string out;
@@ -271,15 +268,6 @@ void write_orbit_fields(JsonWriter& json, const Scenario& s, const analysis::Per
   json.key("residual_history").begin_array();
   for (const double r : o.residual_history) json.value(r);
   json.end_array();
-}
-
-analysis::PeriodicOrbit solve_orbit(const Scenario& s, analysis::OrbitOptions options) {
-  try {
-    analysis::PoincareMap map(s.instance.system, s.analysis->section, poincare_options(s));
-    return analysis::find_periodic_orbit(map, s.analysis->guess, options);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(s.path.string() + ": [analysis]: " + e.what());
-  }
 }
 
 int orbit_command(const std::vector<std::string>& args, bool floquet) {
@@ -369,6 +357,54 @@ std::string checkpoint_tag(const Scenario& s) {
 
 }  // namespace
 
+std::string_view orbit_verdict(const analysis::PeriodicOrbit& orbit) {
+  if (!orbit.converged || orbit.floquet.multipliers.size() == 0) return "unknown";
+  return orbit.floquet.stable ? "stable" : "unstable";
+}
+
+analysis::PeriodicOrbit solve_orbit(const Scenario& s, const analysis::OrbitOptions& options) {
+  try {
+    analysis::PoincareMap map(s.instance.system, s.analysis->section, poincare_options(s));
+    return analysis::find_periodic_orbit(map, s.analysis->guess, options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.path.string() + ": [analysis]: " + e.what());
+  }
+}
+
+const hybrid::Matrix& monodromy_by(const Scenario& s, const analysis::PeriodicOrbit& orbit,
+                                   analysis::JacobianMethod method) {
+  return s.analysis->orbit.jacobian == method ? orbit.monodromy : orbit.monodromy_other;
+}
+
+BasinJob make_basin_job(const Scenario& s, const std::filesystem::path& out_dir) {
+  if (!s.analysis || !s.basin) {
+    throw InputError(s.path.string() + ": missing table " + (s.analysis ? "[basin]" : "[analysis]") +
+                     ", needed for the basin of attraction");
+  }
+  BasinJob job;
+  job.scenario = s;
+  job.out_dir = out_dir;
+  job.options = s.basin->options;
+  job.options.checkpoint_tag = checkpoint_tag(s);
+  job.options.progress = false;
+  try {
+    job.factory = analysis::make_map_factory(s.instance.system, s.analysis->section, poincare_options(s));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.path.string() + ": [analysis]: " + e.what());
+  }
+  return job;
+}
+
+analysis::BasinResult compute_basin(const BasinJob& job, const analysis::PeriodicOrbit& orbit) {
+  try {
+    return analysis::basin_of_attraction(job.factory, orbit, job.options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(job.scenario.path.string() + ": [basin]: " + e.what());
+  } catch (const std::runtime_error& e) {  // checkpoint problems
+    throw RuntimeFailure(e.what());
+  }
+}
+
 int command_orbit(const std::vector<std::string>& args) { return orbit_command(args, false); }
 int command_floquet(const std::vector<std::string>& args) { return orbit_command(args, true); }
 
@@ -388,21 +424,13 @@ bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool pr
     }
     threads = n;
   }
-  job.scenario = load_analysis_scenario(a, "basin");
-  const Scenario& s = job.scenario;
+  const Scenario s = load_analysis_scenario(a, "basin");
   if (!s.basin)
     throw InputError(s.path.string() + ": missing table [basin] (axes, ranges, ...), needed by stride basin");
-  job.out_dir = out_dir_of(a);
-  job.options = s.basin->options;
+  job = make_basin_job(s, out_dir_of(a));
   if (threads) job.options.threads = *threads;
   if (a.options.contains("--checkpoint")) job.options.checkpoint = a.options.at("--checkpoint");
-  job.options.checkpoint_tag = checkpoint_tag(s);
   job.options.progress = true;
-  try {
-    job.factory = analysis::make_map_factory(s.instance.system, s.analysis->section, poincare_options(s));
-  } catch (const std::invalid_argument& e) {
-    throw InputError(s.path.string() + ": [analysis]: " + e.what());
-  }
   return true;
 }
 
@@ -414,8 +442,9 @@ analysis::PeriodicOrbit find_job_orbit(const BasinJob& job) {
   return o;
 }
 
-int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
-                     const analysis::BasinResult& r, int ranks) {
+std::string write_basin_files(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
+                              const analysis::BasinResult& r, int ranks, bool timings,
+                              const std::filesystem::path& python) {
   const Scenario& s = job.scenario;
   const analysis::BasinOptions& o = job.options;
   const std::vector<std::string>& names = s.basin->axis_names;
@@ -486,15 +515,26 @@ int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
     }
     json.end_object();
     json.field("threads", threads).field("mpi_ranks", ranks);
-    json.field("wall_seconds", r.wall_seconds).field("samples_per_second", rate);
+    if (timings) json.field("wall_seconds", r.wall_seconds).field("samples_per_second", rate);
     json.field("csv", csv.filename().string()).field("figure", png.filename().string());
     json.end_object();
     close_output(out, json_path);
   }
   std::error_code ec;
   std::filesystem::remove(png, ec);
-  const std::string figure = run_script(python_interpreter(), data_dir() / "scripts" / "plot_basin.py",
-                                        {csv.string(), json_path.string(), png.string()});
+  return run_script(python.empty() ? python_interpreter() : python, data_dir() / "scripts" / "plot_basin.py",
+                    {csv.string(), json_path.string(), png.string()});
+}
+
+int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
+                     const analysis::BasinResult& r, int ranks) {
+  const Scenario& s = job.scenario;
+  const analysis::BasinOptions& o = job.options;
+  const std::vector<std::string>& names = s.basin->axis_names;
+  const std::string figure = write_basin_files(job, orbit, r, ranks, true);
+  const long n = static_cast<long>(r.samples.size());
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const double rate = r.wall_seconds > 0 ? static_cast<double>(r.computed) / r.wall_seconds : 0.0;
 
   std::ostringstream line;
   line << s.name << ": basin of " << n << " samples (" << r.computed << " computed, " << r.resumed
@@ -533,14 +573,7 @@ int command_basin_serial(const std::vector<std::string>& args) {
   if (!load_basin_job(args, job)) return kExitOk;
   make_output_dir(job.out_dir);
   const analysis::PeriodicOrbit orbit = find_job_orbit(job);
-  analysis::BasinResult result;
-  try {
-    result = analysis::basin_of_attraction(job.factory, orbit, job.options);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(job.scenario.path.string() + ": [basin]: " + e.what());
-  } catch (const std::runtime_error& e) {  // checkpoint problems
-    throw RuntimeFailure(e.what());
-  }
+  const analysis::BasinResult result = compute_basin(job, orbit);
   return finish_basin_job(job, orbit, result, 1);
 }
 

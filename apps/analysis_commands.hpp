@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "args.hpp"
@@ -51,6 +52,38 @@ bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool pr
 /// Finds the orbit of the job's [analysis]. \throws RuntimeFailure (one line) if it does not
 /// converge.
 analysis::PeriodicOrbit find_job_orbit(const BasinJob& job);
+
+/// Builds the basin job of `scenario` (which has [analysis] and [basin]) writing into `out_dir`:
+/// [basin] options with its threads, no checkpoint, no progress bar. Used by `stride basin` (which
+/// then applies its command-line options) and `stride report`. \throws InputError.
+BasinJob make_basin_job(const Scenario& scenario, const std::filesystem::path& out_dir);
+
+/// Samples the basin of `orbit` as `job` says (analysis::basin_of_attraction).
+/// \throws InputError for [basin] settings the map rejects, RuntimeFailure for checkpoint errors.
+analysis::BasinResult compute_basin(const BasinJob& job, const analysis::PeriodicOrbit& orbit);
+
+/// Writes <name>_basin.csv, <name>_basin.json and <name>_basin.png (scripts/plot_basin.py) into
+/// the job's out_dir. `timings` false leaves wall_seconds and samples_per_second out of the JSON
+/// (the deterministic files of `stride report`). Returns "" when the figure was rendered, else
+/// why it was skipped. `python` runs the script (empty: $STRIDE_PYTHON, else /usr/bin/python3).
+/// \throws RuntimeFailure on I/O errors.
+std::string write_basin_files(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
+                              const analysis::BasinResult& result, int ranks, bool timings,
+                              const std::filesystem::path& python = {});
+
+/// The periodic orbit of `scenario`'s [analysis] (damped Newton on its Poincaré map) with
+/// `options`; shared by orbit, floquet, basin and report. Does not throw when Newton fails
+/// (see PeriodicOrbit::converged). \throws InputError when the section does not fit the model.
+analysis::PeriodicOrbit solve_orbit(const Scenario& scenario, const analysis::OrbitOptions& options);
+
+/// The monodromy of `orbit` by `method`: PeriodicOrbit::monodromy when it is [analysis] jacobian,
+/// else monodromy_other (empty unless the orbit was found with both_methods).
+const hybrid::Matrix& monodromy_by(const Scenario& scenario, const analysis::PeriodicOrbit& orbit,
+                                   analysis::JacobianMethod method);
+
+/// "stable" | "unstable" (spectral radius of the multipliers < 1 or not), "unknown" when the
+/// orbit did not converge or has no multipliers.
+std::string_view orbit_verdict(const analysis::PeriodicOrbit& orbit);
 
 /// Writes <name>_basin.csv / .json / .png for `result` and prints the one-line summary.
 /// `ranks` is the number of MPI ranks (1 serial). Returns the exit code.

@@ -8,14 +8,18 @@
 #include "json.hpp"
 #include "stride/models/classic/bouncing_ball.hpp"
 #include "stride/models/classic/impact_chain.hpp"
+#include "stride/models/classic/rimless_wheel.hpp"
 
 namespace stride::cli {
 namespace {
 
 // Tolerances are fixed here, before any comparison is made, and quoted in each note.
-constexpr double kImpactTimeTolerance = 1e-8;  // relative, on the k-th impact time
-constexpr double kZenoTimeTolerance = 1e-3;    // relative, on the accumulation time
-constexpr double kImpactLossTolerance = 1e-9;  // relative, on the summed impact losses
+constexpr double kImpactTimeTolerance = 1e-8;    // relative, on the k-th impact time
+constexpr double kZenoTimeTolerance = 1e-3;      // relative, on the accumulation time
+constexpr double kImpactLossTolerance = 1e-9;    // relative, on the summed impact losses
+constexpr double kFixedPointTolerance = 1e-8;    // relative, on the orbit's pre-impact speed
+constexpr double kMultiplierTolerance = 1e-8;    // relative, variational Floquet multiplier
+constexpr double kMultiplierFdTolerance = 1e-5;  // relative, finite-difference Floquet multiplier
 
 /// The registry's parameter table as the model's params struct (the registry hands out only
 /// the name → value map; these mirror models/src/registry.cpp).
@@ -40,6 +44,49 @@ models::ImpactChainParams impact_chain_params(const models::ParameterSet& p) {
   params.kick = p.at("kick");
   params.amplitude = p.at("amplitude");
   return params;
+}
+
+models::RimlessWheelParams rimless_wheel_params(const models::ParameterSet& p) {
+  models::RimlessWheelParams params;
+  params.gravity = p.at("gravity");
+  params.length = p.at("length");
+  params.spokes = static_cast<int>(p.at("spokes"));
+  params.slope = p.at("slope");
+  return params;
+}
+
+/// The analytic lower end of the rimless wheel's basin along the pre-impact speed: the wheel
+/// gets over the top after the impact iff its post-impact kinetic energy exceeds the rise from
+/// γ − α to the vertical, cos²(2α) ω⁻² > 2 (g/l)(1 − cos(γ − α)).
+double rimless_wheel_basin_lo(const models::RimlessWheelParams& p) {
+  const double alpha = p.half_angle();
+  return std::sqrt(2.0 * (p.gravity / p.length) * (1.0 - std::cos(p.slope - alpha))) / std::cos(2.0 * alpha);
+}
+
+/// The stability analysis of the run, converged. \throws std::runtime_error saying why not.
+const StabilityRecord& converged_stability(const RunRecord& run) {
+  if (!run.stability)
+    throw std::runtime_error("no stability analysis (the scenario has no [analysis] table)");
+  if (!run.stability->ok()) throw std::runtime_error(run.stability->error);
+  return *run.stability;
+}
+
+/// Index of state `name` in the scenario's state names. \throws std::runtime_error.
+int state_index(const Scenario& s, std::string_view name) {
+  for (size_t i = 0; i < s.instance.state_names.size(); ++i) {
+    if (s.instance.state_names[i] == name) return static_cast<int>(i);
+  }
+  throw std::runtime_error("the model has no state '" + std::string(name) + "'");
+}
+
+/// The one real multiplier of a 1-D chart. \throws std::runtime_error otherwise.
+double single_multiplier(const analysis::FloquetAnalysis& f, std::string_view method) {
+  if (f.multipliers.size() != 1) {
+    throw std::runtime_error("expected one Floquet multiplier (" + std::string(method) + "), got " +
+                             std::to_string(f.multipliers.size()));
+  }
+  if (f.multipliers[0].imag() != 0.0) throw std::runtime_error("the multiplier is not real");
+  return f.multipliers[0].real();
 }
 
 /// Times of the events of guard `guard` in time order.
@@ -191,6 +238,110 @@ ClaimDefinition impact_loss_claim() {
   return c;
 }
 
+ClaimDefinition rimless_fixed_point_claim() {
+  ClaimDefinition c;
+  c.id = "classic.rimless_wheel.fixed_point";
+  c.model = "classic.rimless_wheel";
+  c.description = "pre-impact speed ω⁻* of the periodic gait";
+  c.unit = "rad/s";
+  c.tolerance = kFixedPointTolerance;
+  c.reference = [](const Scenario& s) {
+    return models::rimless_wheel_fixed_point(rimless_wheel_params(s.parameters));
+  };
+  c.evaluate = [](const RunRecord& run, ClaimResult& r) {
+    r.paper = models::rimless_wheel_fixed_point(rimless_wheel_params(run.scenario.parameters));
+    r.note =
+        "closed form ω* = √(4 (g/l) sin α sin γ) / sin 2α (Coleman, Chatterjee & Ruina 1997); Stride = θ̇ of "
+        "the periodic orbit found by damped Newton on the Poincaré map of the section [analysis] (full "
+        "simulation); relative tolerance 1e-8 fixed in code";
+    const StabilityRecord& st = converged_stability(run);
+    r.stride = st.orbit.state[state_index(run.scenario, "theta_dot")];
+    r.note += "; Newton converged in " + std::to_string(st.orbit.iterations) + " iterations, residual " +
+              format_rounded(st.orbit.residual_history.empty() ? 0.0 : st.orbit.residual_history.back(), 3);
+    compare_relative(r);
+  };
+  return c;
+}
+
+ClaimDefinition rimless_multiplier_claim(bool finite_differences) {
+  ClaimDefinition c;
+  c.id = finite_differences ? "classic.rimless_wheel.multiplier_fd" : "classic.rimless_wheel.multiplier";
+  c.model = "classic.rimless_wheel";
+  c.description = finite_differences ? "Floquet multiplier of the gait, finite-difference monodromy"
+                                     : "Floquet multiplier of the gait, variational monodromy";
+  c.unit = "1";
+  c.tolerance = finite_differences ? kMultiplierFdTolerance : kMultiplierTolerance;
+  c.reference = [](const Scenario& s) {
+    return models::rimless_wheel_multiplier(rimless_wheel_params(s.parameters));
+  };
+  c.evaluate = [finite_differences](const RunRecord& run, ClaimResult& r) {
+    r.paper = models::rimless_wheel_multiplier(rimless_wheel_params(run.scenario.parameters));
+    r.note = std::string(
+                 "closed form dω⁻_{k+1}/dω⁻_k = cos²(2α) at the fixed point; Stride = eigenvalue of the "
+                 "1×1 monodromy on the section at the found orbit, ") +
+             (finite_differences ? "by central differences of the Poincaré map; relative tolerance 1e-5"
+                                 : "by the variational equations with the saltation matrix at the impact; "
+                                   "relative tolerance 1e-8") +
+             " fixed in code";
+    const StabilityRecord& st = converged_stability(run);
+    r.stride = finite_differences ? single_multiplier(st.floquet_finite_differences, "finite differences")
+                                  : single_multiplier(st.floquet_variational, "variational");
+    compare_relative(r);
+  };
+  return c;
+}
+
+/// One grid step of the [basin] line axis: (upper − lower) / (resolution − 1).
+/// \throws std::runtime_error when the sampling is not a grid.
+double basin_line_step(const Scenario& s) {
+  if (!s.basin) throw std::runtime_error("the scenario has no [basin] table");
+  const analysis::BasinOptions& o = s.basin->options;
+  if (o.sampling != analysis::BasinSampling::kGrid)
+    throw std::runtime_error("[basin] sampling is not a grid");
+  const auto k = static_cast<size_t>(o.line_axis);
+  if (k >= o.resolution.size() || o.resolution[k] < 2)
+    throw std::runtime_error("[basin] line has < 2 points");
+  return (o.upper[k] - o.lower[k]) / (o.resolution[k] - 1);
+}
+
+ClaimDefinition rimless_basin_lo_claim() {
+  ClaimDefinition c;
+  c.id = "classic.rimless_wheel.basin_lo";
+  c.model = "classic.rimless_wheel";
+  c.description = "lower end of the basin along the pre-impact speed ω⁻";
+  c.unit = "rad/s";
+  c.tolerance = 0.0;  // replaced by the rule below
+  c.tolerance_rule = [](const Scenario& s) {
+    return basin_line_step(s) / rimless_wheel_basin_lo(rimless_wheel_params(s.parameters));
+  };
+  c.reference = [](const Scenario& s) { return rimless_wheel_basin_lo(rimless_wheel_params(s.parameters)); };
+  c.evaluate = [](const RunRecord& run, ClaimResult& r) {
+    const Scenario& s = run.scenario;
+    r.paper = rimless_wheel_basin_lo(rimless_wheel_params(s.parameters));
+    const double step = basin_line_step(s);
+    r.note =
+        "analytic bound ω⁻ > √(2 (g/l)(1 − cos(γ − α))) / cos 2α (the wheel gets over the top after the "
+        "impact); Stride = smallest converged grid point of the [basin] line through the orbit (each "
+        "sample: up to " +
+        std::to_string(s.basin->options.max_steps) +
+        " Poincaré-map iterations of the full model); tolerance = one grid step " + format_rounded(step, 6) +
+        " rad/s relative to the bound, fixed by the grid before the comparison";
+    const StabilityRecord& st = converged_stability(run);
+    if (!st.basin) throw std::runtime_error("the basin was not computed: " + st.basin_error);
+    const analysis::BasinExtent& e = st.basin->extent;
+    const int axis = s.basin->options.axes[static_cast<size_t>(s.basin->options.line_axis)];
+    if (s.analysis->chart_names[static_cast<size_t>(axis)] != "theta_dot")
+      throw std::runtime_error("the [basin] line is not along theta_dot");
+    if (!e.valid) throw std::runtime_error("the grid point nearest the orbit did not converge");
+    if (std::isnan(e.lo_outer))
+      throw std::runtime_error("the basin reaches the lower end of the range: no lower bound found");
+    r.stride = e.lo;
+    r.note += "; first non-converged point below: " + format_rounded(e.lo_outer, 8) + " rad/s";
+    compare_relative(r);
+  };
+  return c;
+}
+
 }  // namespace
 
 std::string_view to_string(Verdict verdict) {
@@ -212,8 +363,15 @@ std::optional<double> ClaimResult::relative_difference() const {
 
 const std::vector<ClaimDefinition>& claim_registry() {
   static const std::vector<ClaimDefinition> registry = [] {
-    std::vector<ClaimDefinition> r{impact_time_claim(1), impact_time_claim(10), zeno_time_claim(),
-                                   energy_decay_claim(), impact_loss_claim()};
+    std::vector<ClaimDefinition> r{impact_time_claim(1),
+                                   impact_time_claim(10),
+                                   zeno_time_claim(),
+                                   energy_decay_claim(),
+                                   impact_loss_claim(),
+                                   rimless_fixed_point_claim(),
+                                   rimless_multiplier_claim(false),
+                                   rimless_multiplier_claim(true),
+                                   rimless_basin_lo_claim()};
     std::sort(r.begin(), r.end(),
               [](const ClaimDefinition& a, const ClaimDefinition& b) { return a.id < b.id; });
     return r;
@@ -241,6 +399,14 @@ ClaimResult evaluate_claim(const ClaimDefinition& claim, const RunRecord& run) {
   r.description = claim.description;
   r.unit = claim.unit;
   r.tolerance = claim.tolerance;
+  if (claim.tolerance_rule) {
+    try {
+      r.tolerance = claim.tolerance_rule(run.scenario);
+    } catch (const std::exception& e) {
+      r.note = "not computed: no tolerance: " + one_line(e.what());
+      return r;
+    }
+  }
   if (run.failed()) {
     try {
       if (claim.reference) r.paper = claim.reference(run.scenario);

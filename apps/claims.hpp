@@ -48,6 +48,10 @@ struct ClaimDefinition {
   std::string description;  ///< the quantity
   std::string unit;
   double tolerance = 0.0;  ///< relative, fixed before any comparison
+  /// When set, the relative tolerance follows from the scenario alone (e.g. one grid step of
+  /// [basin] relative to the reference), by a rule fixed here, before any comparison; it then
+  /// replaces `tolerance`.
+  std::function<double(const Scenario& scenario)> tolerance_rule;
   /// The reference value from the scenario alone (parameters, initial state), when it does not
   /// need the run; lets claims.json show the reference even when the run failed. May be empty.
   std::function<double(const Scenario& scenario)> reference;

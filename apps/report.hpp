@@ -27,8 +27,11 @@ std::filesystem::path data_dir();
 /// trajectory/event files, claims.json, runs.json (the manifest the figure script reads), the
 /// PNG figures (through render_report.py; skipped with a note when Python or matplotlib is
 /// missing) and report.md into `out_dir`. Progress goes to stderr, the verdict counts to stdout.
+/// A scenario with [analysis] also gets its stability analysis (stability.hpp): the orbit, its
+/// multipliers by both methods, the basin of [basin] with <name>_basin.{csv,json,png}.
 /// \returns 0 when every scenario loaded and ran (even if a claim differs), 2 when a scenario
-///   file was invalid, 1 when a run failed (solver failure, non-finite state, exception).
+///   file was invalid, 1 when a run or a stability analysis failed (solver failure, non-finite
+///   state, exception, no periodic orbit, basin not computed).
 /// \throws InputError for a bad backend name or a missing/empty scenarios directory,
 ///   RuntimeFailure when the output directory or a file cannot be written.
 int run_report(const ReportOptions& options);

@@ -2,9 +2,11 @@
 /// \file run.hpp
 /// Running one scenario through the Simulator, and what the run produced.
 
+#include <optional>
 #include <string>
 
 #include "scenario.hpp"
+#include "stability.hpp"
 #include "stride/hybrid/simulator.hpp"
 
 namespace stride::cli {
@@ -18,6 +20,8 @@ struct RunRecord {
   std::string error;
   hybrid::SimulationResult result;
   double wall_seconds = 0.0;  ///< elapsed real time of the simulation [s]
+  /// The stability analysis of `stride report` (scenarios with [analysis]); empty otherwise.
+  std::optional<StabilityRecord> stability;
 
   /// Name of mode `index` of the scenario's system ("?" if out of range).
   [[nodiscard]] std::string mode_name(int index) const;

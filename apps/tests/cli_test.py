@@ -213,10 +213,12 @@ def report(o, out, env=None):
     out = fresh_dir(out)
     p = run(["report", "--out", out], o.stride, env=env)
     check(p.returncode == 0, f"report: exit {p.returncode}, stderr {p.stderr!r}")
-    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
+    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel"):
         check(f"report: running {name} ... " in p.stderr, f"no progress line for {name}: {p.stderr!r}")
         check(os.path.isfile(os.path.join(out, f"{name}_trajectory.csv")), f"{name}_trajectory.csv missing")
-    check("5 claims: 5 reproduced, 0 differs, 0 not-computed" in p.stdout, f"verdict summary {p.stdout!r}")
+    check("report: stability analysis of rimless_wheel ... stable orbit" in p.stderr,
+          f"no stability progress line: {p.stderr!r}")
+    check("9 claims: 9 reproduced, 0 differs, 0 not-computed" in p.stdout, f"verdict summary {p.stdout!r}")
     with open(os.path.join(out, "claims.json")) as f:
         claims = {c["id"]: c for c in json.load(f)}
     md_path = os.path.join(out, "report.md")
@@ -231,6 +233,9 @@ def check_report(o):
     expected = {"classic.bouncing_ball.impact_time_1", "classic.bouncing_ball.impact_time_10",
                 "classic.bouncing_ball.zeno_time", "classic.impact_chain.energy_decay",
                 "classic.impact_chain.impact_energy_loss"}
+    stability_claims = {"classic.rimless_wheel.fixed_point", "classic.rimless_wheel.multiplier",
+                        "classic.rimless_wheel.multiplier_fd", "classic.rimless_wheel.basin_lo"}
+    expected |= stability_claims
     check(set(claims) == expected, f"claim ids {sorted(claims)}")
     for c in claims.values():
         for key in ("id", "description", "paper", "stride", "unit", "tolerance", "verdict", "note"):
@@ -255,17 +260,43 @@ def check_report(o):
     loss = claims["classic.impact_chain.impact_energy_loss"]
     check(loss["verdict"] == "reproduced" and loss["paper"] > 0, f"impact loss claim {loss}")
     check(loss["paper"] < energy["paper"], "impacts cannot dissipate more than the initial energy")
+    # The stability claims of scenarios/rimless_wheel.toml against the closed form (α = π/10, γ = 0.08).
+    alpha, gamma, g_l = math.pi / 10, 0.08, 9.81
+    omega_star = math.sqrt(4 * g_l * math.sin(alpha) * math.sin(gamma)) / math.sin(2 * alpha)
+    basin_lo = math.sqrt(2 * g_l * (1 - math.cos(gamma - alpha))) / math.cos(2 * alpha)
+    for cid, ref, tol, unit in (("classic.rimless_wheel.fixed_point", omega_star, 1e-8, "rad/s"),
+                                ("classic.rimless_wheel.multiplier", math.cos(2 * alpha) ** 2, 1e-8, "1"),
+                                ("classic.rimless_wheel.multiplier_fd", math.cos(2 * alpha) ** 2, 1e-5, "1"),
+                                ("classic.rimless_wheel.basin_lo", basin_lo, 0.01 / basin_lo, "rad/s")):
+        c = claims[cid]
+        check(c["verdict"] == "reproduced", f"{cid}: {c['verdict']} ({c['note']})")
+        check(c["scenario"] == "rimless_wheel" and c["unit"] == unit, f"{cid}: scenario/unit {c}")
+        check(abs(c["paper"] - ref) <= 1e-12 * ref, f"{cid}: reference {c['paper']} vs {ref}")
+        check(abs(c["tolerance"] - tol) <= 1e-12 * tol, f"{cid}: tolerance {c['tolerance']} vs {tol}")
+        check(abs(c["stride"] - c["paper"]) <= tol * c["paper"], f"{cid}: {c['stride']} vs {c['paper']}")
+    check("one grid step" in claims["classic.rimless_wheel.basin_lo"]["note"], "basin_lo note states the tolerance")
     # report.md: claims table, a section per scenario, deterministic (no dates), figures.
     check("| id | quantity | reference | Stride | rel. diff | tolerance | verdict | note |" in md, "claims table header")
     for cid in expected:
         check(f"`{cid}`" in md, f"report.md lacks claim {cid}")
     for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
         check(f"### {name}\n" in md, f"report.md lacks a section for {name}")
-    check("**Claims: 5 reproduced, 0 differs, 0 not-computed.**" in md, "verdict count in report.md")
+    check("**Claims: 9 reproduced, 0 differs, 0 not-computed.**" in md, "verdict count in report.md")
+    stability = md.split("### rimless_wheel\n", 1)[-1]
+    check("#### Stability\n" in stability, "report.md lacks the Stability subsection of rimless_wheel")
+    for text in ("orbit state: theta = ", "period: ", "residual ‖P(z) − z‖∞ per iteration: ",
+                 "| variational equations + saltation matrices |", "| central finite differences of P |",
+                 "the orbit is **stable**", "basin fraction: 0.773067", "extent along `theta_dot`",
+                 "[0.91, 4]", "s_B"):
+        check(text in stability, f"Stability subsection lacks {text!r}")
+    check("wall" not in md and "samples/s" not in md, "report.md contains timings")
+    with open(os.path.join(out, "rimless_wheel_basin.json")) as f:
+        basin = json.load(f)
+    check("wall_seconds" not in basin and basin["counts"]["converged"] == 310, f"report basin JSON {basin}")
     have_mpl = subprocess.run(["/usr/bin/python3", "-c", "import matplotlib, numpy"],
                               capture_output=True).returncode == 0
     if have_mpl:
-        for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
+        for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "rimless_wheel_basin"):
             png = os.path.join(out, f"{name}.png")
             with open(png, "rb") as f:
                 check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")
