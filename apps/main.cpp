@@ -72,8 +72,12 @@ Runs every *.toml scenario (in file-name order), writes each run's files into DI
   DIR/*.png         figures from scripts/render_report.py (skipped, with a note, without
                     /usr/bin/python3 and matplotlib; $STRIDE_PYTHON overrides the interpreter)
   DIR/report.md     per-scenario sections, the claims table and the figures
+A scenario with an [analysis] table also gets a stability analysis (as stride floquet and
+stride basin): the periodic orbit, its Floquet multipliers by both monodromy methods, the
+verdict, and with [basin] DIR/<name>_basin.csv, .json (no timings) and .png; report.md shows
+them in the scenario's "Stability" subsection.
 Exits 0 when every scenario ran, even if a claim differs; 2 if a scenario file is invalid,
-1 if a run failed.
+1 if a run or a stability analysis failed.
 
 options:
   --out DIR                output directory (created if needed)
