@@ -21,40 +21,6 @@ constexpr double kFixedPointTolerance = 1e-8;    // relative, on the orbit's pre
 constexpr double kMultiplierTolerance = 1e-8;    // relative, variational Floquet multiplier
 constexpr double kMultiplierFdTolerance = 1e-5;  // relative, finite-difference Floquet multiplier
 
-/// The registry's parameter table as the model's params struct (the registry hands out only
-/// the name → value map; these mirror models/src/registry.cpp).
-models::BouncingBallParams bouncing_ball_params(const models::ParameterSet& p) {
-  models::BouncingBallParams params;
-  params.gravity = p.at("gravity");
-  params.restitution = p.at("restitution");
-  params.height = p.at("height");
-  params.velocity = p.at("velocity");
-  return params;
-}
-
-models::ImpactChainParams impact_chain_params(const models::ParameterSet& p) {
-  models::ImpactChainParams params;
-  params.balls = static_cast<int>(p.at("balls"));
-  params.mass = p.at("mass");
-  params.k_anchor = p.at("k_anchor");
-  params.k_coupling = p.at("k_coupling");
-  params.damping = p.at("damping");
-  params.restitution = p.at("restitution");
-  params.gap = p.at("gap");
-  params.kick = p.at("kick");
-  params.amplitude = p.at("amplitude");
-  return params;
-}
-
-models::RimlessWheelParams rimless_wheel_params(const models::ParameterSet& p) {
-  models::RimlessWheelParams params;
-  params.gravity = p.at("gravity");
-  params.length = p.at("length");
-  params.spokes = static_cast<int>(p.at("spokes"));
-  params.slope = p.at("slope");
-  return params;
-}
-
 /// The analytic lower end of the rimless wheel's basin along the pre-impact speed: the wheel
 /// gets over the top after the impact iff its post-impact kinetic energy exceeds the rise from
 /// γ − α to the vertical, cos²(2α) ω⁻² > 2 (g/l)(1 − cos(γ − α)).
@@ -118,10 +84,10 @@ ClaimDefinition impact_time_claim(int k) {
   c.unit = "s";
   c.tolerance = kImpactTimeTolerance;
   c.reference = [k](const Scenario& s) {
-    return models::bouncing_ball_impact_time(bouncing_ball_params(s.parameters), k);
+    return models::bouncing_ball_impact_time(models::bouncing_ball_params(s.parameters), k);
   };
   c.evaluate = [k](const RunRecord& run, ClaimResult& r) {
-    const auto params = bouncing_ball_params(run.scenario.parameters);
+    const auto params = models::bouncing_ball_params(run.scenario.parameters);
     r.paper = models::bouncing_ball_impact_time(params, k);
     r.note =
         "analytic t_k = t1 + (2 v1/g) Σ_{j=1}^{k-1} e^j, t1 = (v0 + v1)/g, v1 = √(v0² + 2 g h0); Stride = "
@@ -148,10 +114,10 @@ ClaimDefinition zeno_time_claim() {
   c.unit = "s";
   c.tolerance = kZenoTimeTolerance;
   c.reference = [](const Scenario& s) {
-    return models::bouncing_ball_zeno_time(bouncing_ball_params(s.parameters));
+    return models::bouncing_ball_zeno_time(models::bouncing_ball_params(s.parameters));
   };
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
-    const auto params = bouncing_ball_params(run.scenario.parameters);
+    const auto params = models::bouncing_ball_params(run.scenario.parameters);
     r.paper = models::bouncing_ball_zeno_time(params);
     const std::vector<double> times = event_times(run, "impact");
     if (!times.empty()) r.stride = times.back();
@@ -180,10 +146,10 @@ ClaimDefinition energy_decay_claim() {
   c.unit = "J";
   c.tolerance = 0.0;
   c.reference = [](const Scenario& s) {
-    return models::impact_chain_energy(impact_chain_params(s.parameters), s.instance.initial_state);
+    return models::impact_chain_energy(models::impact_chain_params(s.parameters), s.instance.initial_state);
   };
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
-    const auto params = impact_chain_params(run.scenario.parameters);
+    const auto params = models::impact_chain_params(run.scenario.parameters);
     const double e0 = models::impact_chain_energy(params, run.scenario.instance.initial_state);
     const double e1 = models::impact_chain_energy(params, run.result.final_state);
     r.paper = e0;
@@ -206,7 +172,7 @@ ClaimDefinition impact_loss_claim() {
   c.unit = "J";
   c.tolerance = kImpactLossTolerance;
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
-    const auto params = impact_chain_params(run.scenario.parameters);
+    const auto params = models::impact_chain_params(run.scenario.parameters);
     const double e = params.restitution;
     double analytic = 0.0;
     double simulated = 0.0;
@@ -246,10 +212,10 @@ ClaimDefinition rimless_fixed_point_claim() {
   c.unit = "rad/s";
   c.tolerance = kFixedPointTolerance;
   c.reference = [](const Scenario& s) {
-    return models::rimless_wheel_fixed_point(rimless_wheel_params(s.parameters));
+    return models::rimless_wheel_fixed_point(models::rimless_wheel_params(s.parameters));
   };
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
-    r.paper = models::rimless_wheel_fixed_point(rimless_wheel_params(run.scenario.parameters));
+    r.paper = models::rimless_wheel_fixed_point(models::rimless_wheel_params(run.scenario.parameters));
     r.note =
         "closed form ω* = √(4 (g/l) sin α sin γ) / sin 2α (Coleman, Chatterjee & Ruina 1997); Stride = θ̇ of "
         "the periodic orbit found by damped Newton on the Poincaré map of the section [analysis] (full "
@@ -272,10 +238,10 @@ ClaimDefinition rimless_multiplier_claim(bool finite_differences) {
   c.unit = "1";
   c.tolerance = finite_differences ? kMultiplierFdTolerance : kMultiplierTolerance;
   c.reference = [](const Scenario& s) {
-    return models::rimless_wheel_multiplier(rimless_wheel_params(s.parameters));
+    return models::rimless_wheel_multiplier(models::rimless_wheel_params(s.parameters));
   };
   c.evaluate = [finite_differences](const RunRecord& run, ClaimResult& r) {
-    r.paper = models::rimless_wheel_multiplier(rimless_wheel_params(run.scenario.parameters));
+    r.paper = models::rimless_wheel_multiplier(models::rimless_wheel_params(run.scenario.parameters));
     r.note = std::string(
                  "closed form dω⁻_{k+1}/dω⁻_k = cos²(2α) at the fixed point; Stride = eigenvalue of the "
                  "1×1 monodromy on the section at the found orbit, ") +
@@ -312,12 +278,14 @@ ClaimDefinition rimless_basin_lo_claim() {
   c.unit = "rad/s";
   c.tolerance = 0.0;  // replaced by the rule below
   c.tolerance_rule = [](const Scenario& s) {
-    return basin_line_step(s) / rimless_wheel_basin_lo(rimless_wheel_params(s.parameters));
+    return basin_line_step(s) / rimless_wheel_basin_lo(models::rimless_wheel_params(s.parameters));
   };
-  c.reference = [](const Scenario& s) { return rimless_wheel_basin_lo(rimless_wheel_params(s.parameters)); };
+  c.reference = [](const Scenario& s) {
+    return rimless_wheel_basin_lo(models::rimless_wheel_params(s.parameters));
+  };
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
     const Scenario& s = run.scenario;
-    r.paper = rimless_wheel_basin_lo(rimless_wheel_params(s.parameters));
+    r.paper = rimless_wheel_basin_lo(models::rimless_wheel_params(s.parameters));
     const double step = basin_line_step(s);
     r.note =
         "analytic bound ω⁻ > √(2 (g/l)(1 − cos(γ − α))) / cos 2α (the wheel gets over the top after the "

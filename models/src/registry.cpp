@@ -11,6 +11,57 @@
 namespace stride::models {
 namespace {
 
+double entry(const ParameterSet& p, const char* key) {
+  auto it = p.find(key);
+  if (it == p.end()) throw std::invalid_argument(std::string("missing model parameter '") + key + "'");
+  return it->second;
+}
+
+int count_entry(const ParameterSet& p, const char* key, int min, int max) {
+  const double v = entry(p, key);
+  if (v != std::floor(v) || v < min || v > max) {
+    throw std::invalid_argument(std::string("'") + key + "' must be an integer in [" + std::to_string(min) +
+                                ", " + std::to_string(max) + "], got " + std::to_string(v));
+  }
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+BouncingBallParams bouncing_ball_params(const ParameterSet& p) {
+  BouncingBallParams params;
+  params.gravity = entry(p, "gravity");
+  params.restitution = entry(p, "restitution");
+  params.height = entry(p, "height");
+  params.velocity = entry(p, "velocity");
+  return params;
+}
+
+ImpactChainParams impact_chain_params(const ParameterSet& p) {
+  ImpactChainParams params;
+  params.balls = count_entry(p, "balls", 2, 1000000);
+  params.mass = entry(p, "mass");
+  params.k_anchor = entry(p, "k_anchor");
+  params.k_coupling = entry(p, "k_coupling");
+  params.damping = entry(p, "damping");
+  params.restitution = entry(p, "restitution");
+  params.gap = entry(p, "gap");
+  params.kick = entry(p, "kick");
+  params.amplitude = entry(p, "amplitude");
+  return params;
+}
+
+RimlessWheelParams rimless_wheel_params(const ParameterSet& p) {
+  RimlessWheelParams params;
+  params.gravity = entry(p, "gravity");
+  params.length = entry(p, "length");
+  params.spokes = count_entry(p, "spokes", 3, 1000);
+  params.slope = entry(p, "slope");
+  return params;
+}
+
+namespace {
+
 ModelInfo bouncing_ball_info() {
   ModelInfo info;
   info.name = "classic.bouncing_ball";
@@ -19,11 +70,7 @@ ModelInfo bouncing_ball_info() {
   info.defaults = {
       {"gravity", d.gravity}, {"restitution", d.restitution}, {"height", d.height}, {"velocity", d.velocity}};
   info.make = [](const ParameterSet& p) {
-    BouncingBallParams params;
-    params.gravity = p.at("gravity");
-    params.restitution = p.at("restitution");
-    params.height = p.at("height");
-    params.velocity = p.at("velocity");
+    const BouncingBallParams params = bouncing_ball_params(p);
     ModelInstance m;
     m.system = std::make_shared<const hybrid::HybridSystem>(make_bouncing_ball(params));
     m.initial_mode = "flight";
@@ -49,21 +96,7 @@ ModelInfo impact_chain_info() {
                    {"kick", d.kick},
                    {"amplitude", d.amplitude}};
   info.make = [](const ParameterSet& p) {
-    ImpactChainParams params;
-    const double balls = p.at("balls");
-    if (balls != std::floor(balls) || balls < 2 || balls > 1e6) {
-      throw std::invalid_argument("impact chain: 'balls' must be an integer >= 2, got " +
-                                  std::to_string(balls));
-    }
-    params.balls = static_cast<int>(balls);
-    params.mass = p.at("mass");
-    params.k_anchor = p.at("k_anchor");
-    params.k_coupling = p.at("k_coupling");
-    params.damping = p.at("damping");
-    params.restitution = p.at("restitution");
-    params.gap = p.at("gap");
-    params.kick = p.at("kick");
-    params.amplitude = p.at("amplitude");
+    const ImpactChainParams params = impact_chain_params(p);
     ModelInstance m;
     m.system = std::make_shared<const hybrid::HybridSystem>(make_impact_chain(params));
     m.initial_mode = "chain";
@@ -88,15 +121,7 @@ ModelInfo rimless_wheel_info() {
                    {"slope", d.slope},
                    {"angular_velocity", 1.2}};
   info.make = [](const ParameterSet& p) {
-    RimlessWheelParams params;
-    params.gravity = p.at("gravity");
-    params.length = p.at("length");
-    const double spokes = p.at("spokes");
-    if (spokes != std::floor(spokes) || spokes < 3 || spokes > 1000) {
-      throw std::invalid_argument("rimless wheel: 'spokes' must be an integer >= 3, got " + std::to_string(spokes));
-    }
-    params.spokes = static_cast<int>(spokes);
-    params.slope = p.at("slope");
+    const RimlessWheelParams params = rimless_wheel_params(p);
     ModelInstance m;
     m.system = std::make_shared<const hybrid::HybridSystem>(make_rimless_wheel(params));
     m.initial_mode = "stance";

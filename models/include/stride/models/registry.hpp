@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "stride/hybrid/hybrid_system.hpp"
+#include "stride/models/classic/bouncing_ball.hpp"
+#include "stride/models/classic/impact_chain.hpp"
+#include "stride/models/classic/rimless_wheel.hpp"
 
 namespace stride::models {
 
@@ -42,6 +45,12 @@ const ModelInfo& find_model(std::string_view name);
 /// Defaults of `model` overridden by `overrides`.
 /// \throws std::invalid_argument for a parameter the model does not have, or a NaN value.
 ParameterSet merge_parameters(const ModelInfo& model, const ParameterSet& overrides);
+
+/// A full parameter table (defaults merged with overrides) as the model's params struct.
+/// \throws std::invalid_argument for a missing entry or a non-integer count.
+BouncingBallParams bouncing_ball_params(const ParameterSet& p);
+ImpactChainParams impact_chain_params(const ParameterSet& p);
+RimlessWheelParams rimless_wheel_params(const ParameterSet& p);
 
 /// Builds `name` with `overrides` applied to its defaults.
 ModelInstance make_model(std::string_view name, const ParameterSet& overrides = {});
