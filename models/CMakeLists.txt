@@ -1,8 +1,8 @@
-add_library(stride_models
-  src/classic/bouncing_ball.cpp
-  src/classic/impact_chain.cpp
-  src/classic/rimless_wheel.cpp
-  src/registry.cpp)
+# Every model family is a folder of src/ (classic/, multibody/, control/, ...); new files are
+# picked up when CMake re-runs.
+file(GLOB STRIDE_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
+add_library(stride_models ${STRIDE_MODEL_SOURCES})
 add_library(Stride::models ALIAS stride_models)
 set_target_properties(stride_models PROPERTIES EXPORT_NAME models OUTPUT_NAME stride_models)
 target_include_directories(stride_models PUBLIC
