@@ -1,0 +1,54 @@
+#pragma once
+/// \file bezier_curve.hpp
+/// Vector-valued Bézier curves in Bernstein form, the virtual constraints of Bauer2016 Sec. 2.3.1.
+
+#include <Eigen/Core>
+
+namespace stride::models::control {
+
+/// A vector-valued Bézier curve b(s) = Σ_{j=0}^{M} α_j C(M, j) s^j (1 − s)^{M−j} of degree M ≥ 1
+/// in the normalized phase s (dimensionless). Bauer2016 eq. (37), with s = (θ − θ⁺)/(θ⁻ − θ⁺).
+///
+/// The coefficients α_0..α_M are the columns of an n×(M+1) matrix (n outputs). Value, first and
+/// second derivative with respect to s are exact (Bernstein form of the derivative curves, the
+/// general form of Bauer2016 eqs. (38)-(39)). The curve is a polynomial, so it may be evaluated for
+/// s outside [0, 1] (extrapolation; the convex-hull property then no longer holds). The object is
+/// immutable; evaluation allocates only the returned vectors.
+class BezierCurve {
+ public:
+  /// \param coefficients n×(M+1) matrix whose column j is α_j (units of the outputs, e.g. rad).
+  /// \throws std::invalid_argument if there are fewer than 2 columns (degree < 1), no rows, or a
+  ///         non-finite entry.
+  explicit BezierCurve(Eigen::MatrixXd coefficients);
+
+  /// Degree M (number of columns − 1).
+  int degree() const { return static_cast<int>(coefficients_.cols()) - 1; }
+  /// Number of outputs n (rows of the coefficient matrix).
+  int dimension() const { return static_cast<int>(coefficients_.rows()); }
+  /// The coefficients α_0..α_M as columns.
+  const Eigen::MatrixXd& coefficients() const { return coefficients_; }
+
+  /// b(s), Bauer2016 eq. (37). Endpoints: b(0) = α_0, b(1) = α_M (eqs. (38)-(39)).
+  Eigen::VectorXd value(double s) const;
+  /// db/ds = M Σ_{j=0}^{M−1} (α_{j+1} − α_j) B_{j,M−1}(s); at the ends M(α_1 − α_0) and
+  /// M(α_M − α_{M−1}) — Bauer2016 eqs. (38)-(39) times (θ⁻ − θ⁺).
+  Eigen::VectorXd derivative(double s) const;
+  /// d²b/ds² = M(M−1) Σ_{j=0}^{M−2} (α_{j+2} − 2α_{j+1} + α_j) B_{j,M−2}(s); zero for M = 1.
+  Eigen::VectorXd second_derivative(double s) const;
+
+  /// Control points of db/ds as a degree-(M−1) Bézier curve: column j is M(α_{j+1} − α_j).
+  Eigen::MatrixXd derivative_coefficients() const;
+  /// The derivative curve db/ds itself (degree M − 1). \throws std::invalid_argument if M = 1
+  /// (the derivative is a constant, which is not a curve of degree ≥ 1).
+  BezierCurve derivative_curve() const;
+
+  /// Bernstein basis B_{j,M}(s) = C(M, j) s^j (1 − s)^{M−j}, j = 0..M, by the stable triangular
+  /// recursion B_{j,k} = (1 − s) B_{j,k−1} + s B_{j−1,k−1}. Sums to 1 for every s.
+  /// \throws std::invalid_argument if degree < 0.
+  static Eigen::VectorXd bernstein_basis(int degree, double s);
+
+ private:
+  Eigen::MatrixXd coefficients_;
+};
+
+}  // namespace stride::models::control

@@ -1,0 +1,68 @@
+#include "stride/models/control/bezier_curve.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace stride::models::control {
+
+BezierCurve::BezierCurve(Eigen::MatrixXd coefficients) : coefficients_(std::move(coefficients)) {
+  if (coefficients_.cols() < 2) {
+    throw std::invalid_argument("BezierCurve: expected at least 2 coefficient columns (degree >= 1), got " +
+                                std::to_string(coefficients_.cols()));
+  }
+  if (coefficients_.rows() < 1) {
+    throw std::invalid_argument("BezierCurve: expected at least 1 output row, got 0");
+  }
+  if (!coefficients_.allFinite()) {
+    throw std::invalid_argument("BezierCurve: coefficients must be finite");
+  }
+}
+
+Eigen::VectorXd BezierCurve::bernstein_basis(int degree, double s) {
+  if (degree < 0) {
+    throw std::invalid_argument("BezierCurve::bernstein_basis: expected degree >= 0, got " +
+                                std::to_string(degree));
+  }
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(degree + 1);
+  b(0) = 1.0;
+  const double t = 1.0 - s;
+  for (int k = 1; k <= degree; ++k) {
+    // In place, from the top down: B_{j,k} = t B_{j,k-1} + s B_{j-1,k-1}.
+    b(k) = s * b(k - 1);
+    for (int j = k - 1; j >= 1; --j) b(j) = t * b(j) + s * b(j - 1);
+    b(0) = t * b(0);
+  }
+  return b;
+}
+
+Eigen::VectorXd BezierCurve::value(double s) const { return coefficients_ * bernstein_basis(degree(), s); }
+
+Eigen::MatrixXd BezierCurve::derivative_coefficients() const {
+  const int m = degree();
+  return static_cast<double>(m) * (coefficients_.rightCols(m) - coefficients_.leftCols(m));
+}
+
+BezierCurve BezierCurve::derivative_curve() const {
+  if (degree() < 2) {
+    throw std::invalid_argument("BezierCurve::derivative_curve: expected degree >= 2, got " +
+                                std::to_string(degree()));
+  }
+  return BezierCurve(derivative_coefficients());
+}
+
+Eigen::VectorXd BezierCurve::derivative(double s) const {
+  const int m = degree();
+  return derivative_coefficients() * bernstein_basis(m - 1, s);
+}
+
+Eigen::VectorXd BezierCurve::second_derivative(double s) const {
+  const int m = degree();
+  if (m < 2) return Eigen::VectorXd::Zero(dimension());
+  const Eigen::MatrixXd& a = coefficients_;
+  const Eigen::MatrixXd second = static_cast<double>(m) * static_cast<double>(m - 1) *
+                                 (a.rightCols(m - 1) - 2.0 * a.middleCols(1, m - 1) + a.leftCols(m - 1));
+  return second * bernstein_basis(m - 2, s);
+}
+
+}  // namespace stride::models::control

@@ -1,0 +1,120 @@
+// Bézier virtual constraints (Bauer2016 eqs. (37)-(39)): endpoint identities, exact derivatives
+// against finite differences, equivalence with the power-basis polynomial, partition of unity.
+#include "stride/models/control/bezier_curve.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace stride::models::control {
+namespace {
+
+Eigen::MatrixXd sample_coefficients(int rows, int degree) {
+  Eigen::MatrixXd a(rows, degree + 1);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j <= degree; ++j) a(i, j) = std::sin(1.3 * i + 0.7 * j + 0.2) + 0.1 * j;
+  return a;
+}
+
+TEST(BezierCurve, EndpointsAndEndSlopes) {
+  for (int m = 1; m <= 7; ++m) {
+    const Eigen::MatrixXd a = sample_coefficients(3, m);
+    const BezierCurve b(a);
+    EXPECT_EQ(b.degree(), m);
+    EXPECT_EQ(b.dimension(), 3);
+    EXPECT_LT((b.value(0.0) - a.col(0)).norm(), 1e-15);
+    EXPECT_LT((b.value(1.0) - a.col(m)).norm(), 1e-14);
+    EXPECT_LT((b.derivative(0.0) - m * (a.col(1) - a.col(0))).norm(), 1e-13);
+    EXPECT_LT((b.derivative(1.0) - m * (a.col(m) - a.col(m - 1))).norm(), 1e-13);
+    if (m >= 2) {
+      EXPECT_LT((b.second_derivative(0.0) - m * (m - 1) * (a.col(2) - 2 * a.col(1) + a.col(0))).norm(),
+                1e-12);
+    } else {
+      EXPECT_EQ(b.second_derivative(0.3).norm(), 0.0);
+    }
+  }
+}
+
+TEST(BezierCurve, DerivativesMatchCentralDifferences) {
+  const BezierCurve b(sample_coefficients(4, 6));
+  const double h = 1e-5;
+  // Inside [0, 1] and outside (extrapolation is allowed).
+  for (double s : {-0.3, 0.0, 0.1, 0.37, 0.5, 0.81, 1.0, 1.4}) {
+    const Eigen::VectorXd fd1 = (b.value(s + h) - b.value(s - h)) / (2 * h);
+    const Eigen::VectorXd fd2 = (b.derivative(s + h) - b.derivative(s - h)) / (2 * h);
+    const Eigen::VectorXd fd2v = (b.value(s + h) - 2 * b.value(s) + b.value(s - h)) / (h * h);
+    EXPECT_LT((b.derivative(s) - fd1).norm(), 1e-8) << "s = " << s;
+    EXPECT_LT((b.second_derivative(s) - fd2).norm(), 1e-7) << "s = " << s;
+    EXPECT_LT((b.second_derivative(s) - fd2v).norm(), 1e-3) << "s = " << s;
+  }
+}
+
+TEST(BezierCurve, CubicEqualsItsPowerBasisPolynomial) {
+  // Expanding eq. (37) for M = 3 by hand:
+  //   b(s) = α0 + 3(α1 − α0) s + 3(α0 − 2α1 + α2) s² + (α3 − 3α2 + 3α1 − α0) s³.
+  Eigen::MatrixXd a(2, 4);
+  a << 0.2, -0.5, 1.1, 0.7,  //
+      -1.0, 0.3, 0.3, 2.0;
+  const BezierCurve b(a);
+  const Eigen::VectorXd c0 = a.col(0);
+  const Eigen::VectorXd c1 = 3 * (a.col(1) - a.col(0));
+  const Eigen::VectorXd c2 = 3 * (a.col(0) - 2 * a.col(1) + a.col(2));
+  const Eigen::VectorXd c3 = a.col(3) - 3 * a.col(2) + 3 * a.col(1) - a.col(0);
+  for (double s = -0.5; s <= 1.5; s += 0.05) {
+    const Eigen::VectorXd p = c0 + s * c1 + s * s * c2 + s * s * s * c3;
+    const Eigen::VectorXd dp = c1 + 2 * s * c2 + 3 * s * s * c3;
+    const Eigen::VectorXd ddp = 2 * c2 + 6 * s * c3;
+    EXPECT_LT((b.value(s) - p).norm(), 1e-13) << s;
+    EXPECT_LT((b.derivative(s) - dp).norm(), 1e-12) << s;
+    EXPECT_LT((b.second_derivative(s) - ddp).norm(), 1e-12) << s;
+  }
+}
+
+TEST(BezierCurve, BernsteinBasisIsPartitionOfUnityAndMatchesBinomialForm) {
+  for (int m = 0; m <= 12; ++m) {
+    for (double s : {-0.2, 0.0, 0.25, 0.5, 0.9, 1.0, 1.3}) {
+      const Eigen::VectorXd basis = BezierCurve::bernstein_basis(m, s);
+      ASSERT_EQ(basis.size(), m + 1);
+      EXPECT_NEAR(basis.sum(), 1.0, 1e-13) << "M = " << m << ", s = " << s;
+      double binom = 1.0;
+      for (int j = 0; j <= m; ++j) {
+        EXPECT_NEAR(basis(j), binom * std::pow(s, j) * std::pow(1 - s, m - j), 1e-12);
+        binom = binom * (m - j) / (j + 1);
+      }
+      if (s >= 0 && s <= 1) {
+        EXPECT_GE(basis.minCoeff(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(BezierCurve, DerivativeControlPointsAndCurve) {
+  const Eigen::MatrixXd a = sample_coefficients(2, 5);
+  const BezierCurve b(a);
+  const Eigen::MatrixXd d = b.derivative_coefficients();
+  ASSERT_EQ(d.cols(), 5);
+  for (int j = 0; j < 5; ++j) EXPECT_LT((d.col(j) - 5 * (a.col(j + 1) - a.col(j))).norm(), 1e-14);
+  const BezierCurve db = b.derivative_curve();
+  for (double s : {0.0, 0.3, 1.0}) {
+    EXPECT_LT((db.value(s) - b.derivative(s)).norm(), 1e-13);
+    EXPECT_LT((db.derivative(s) - b.second_derivative(s)).norm(), 1e-12);
+  }
+  // A straight line: constant derivative, zero curvature.
+  const BezierCurve line(Eigen::MatrixXd(Eigen::RowVector2d(1.0, 3.0)));
+  EXPECT_NEAR(line.value(0.25)(0), 1.5, 1e-15);
+  EXPECT_NEAR(line.derivative(0.7)(0), 2.0, 1e-15);
+  EXPECT_THROW(line.derivative_curve(), std::invalid_argument);
+}
+
+TEST(BezierCurve, RejectsInvalidCoefficients) {
+  EXPECT_THROW(BezierCurve(Eigen::MatrixXd::Zero(2, 1)), std::invalid_argument);
+  EXPECT_THROW(BezierCurve(Eigen::MatrixXd::Zero(0, 3)), std::invalid_argument);
+  Eigen::MatrixXd bad = Eigen::MatrixXd::Zero(1, 3);
+  bad(0, 1) = std::nan("");
+  EXPECT_THROW(BezierCurve{bad}, std::invalid_argument);
+  EXPECT_THROW(BezierCurve::bernstein_basis(-1, 0.5), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stride::models::control
