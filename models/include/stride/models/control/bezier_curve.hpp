@@ -13,7 +13,7 @@ namespace stride::models::control {
 /// second derivative with respect to s are exact (Bernstein form of the derivative curves, the
 /// general form of Bauer2016 eqs. (38)-(39)). The curve is a polynomial, so it may be evaluated for
 /// s outside [0, 1] (extrapolation; the convex-hull property then no longer holds). The object is
-/// immutable; evaluation allocates only the returned vectors.
+/// immutable; evaluation allocates the returned vector and O(M) temporaries (not yet for hot loops).
 class BezierCurve {
  public:
   /// \param coefficients n×(M+1) matrix whose column j is α_j (units of the outputs, e.g. rad).
