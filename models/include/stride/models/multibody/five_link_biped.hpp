@@ -1,0 +1,125 @@
+#pragma once
+/// \file five_link_biped.hpp
+/// The planar 5-link biped of Bauer2016 (trunk, two thighs, two shanks; point feet) built on
+/// `PlanarTree`: the stance model with foot 1 as a pin (Bauer2016 eqs. (1), (3)) and the
+/// augmented model with the foot position free (eqs. (13)-(16)), and the plastic impact of the
+/// swing foot with leg swap (eqs. (13)-(18)).
+///
+/// Bodies (tree order) and coordinates. The tree is rooted at the stance foot:
+///   0 stance shank  (parent: base, axis foot → knee)
+///   1 stance thigh  (parent 0,     axis knee → hip)
+///   2 trunk         (parent 1,     axis hip → head)
+///   3 swing thigh   (parent 1,     axis hip → knee, proximal joint at the hip)
+///   4 swing shank   (parent 3,     axis knee → foot)
+/// Generalized coordinates are the tree's relative angles (angles from the +x axis,
+/// counter-clockwise; see planar_tree.hpp):
+///   q0 = φ_stance_shank (absolute), q1 = stance knee, q2 = trunk relative to the stance thigh,
+///   q3 = swing thigh relative to the stance thigh (inter-leg angle), q4 = swing knee.
+/// Upright standing on one straight leg is q = (π/2, 0, 0, −π, 0) with the swing leg hanging
+/// (φ_swing_thigh = −π/2). These are not Bauer2016's coordinates (four joint angles and the
+/// trunk orientation, eq. (3)); the two differ by a constant linear change of variables.
+///
+/// The augmented model prepends the stance-foot position r1 = (x, y) to q (Bauer2016 appends
+/// it: q_a = [qᵀ, r1ᵀ]ᵀ before eq. (13); only the order differs).
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "stride/models/multibody/planar_tree.hpp"
+
+namespace stride::models::multibody {
+
+/// Geometry and inertia of the 5-link biped; defaults are Bauer2016 Table 1 (1.80 m, 80 kg).
+/// Centre-of-mass distances are measured from the upper joint of each segment (hip for the
+/// trunk and the thigh, knee for the shank), as drawn in Bauer2016 Fig. 4; the text does not
+/// state it, this is our reading. SI units.
+struct FiveLinkBipedParams {
+  double trunk_mass = 48.2;      ///< m_t [kg]
+  double thigh_mass = 11.3;      ///< m_lt [kg]
+  double shank_mass = 4.56;      ///< m_ls [kg]
+  double trunk_length = 0.533;   ///< ℓ_t [m]
+  double thigh_length = 0.446;   ///< ℓ_lt [m]
+  double shank_length = 0.446;   ///< ℓ_ls [m]
+  double trunk_com = 0.289;      ///< r_t, from the hip [m]
+  double thigh_com = 0.183;      ///< r_lt, from the hip [m]
+  double shank_com = 0.267;      ///< r_ls, from the knee [m]
+  double trunk_inertia = 3.09;   ///< J_t about the CoM [kg m²]
+  double thigh_inertia = 0.244;  ///< J_lt [kg m²]
+  double shank_inertia = 0.126;  ///< J_ls [kg m²]
+  double gravity = 9.81;         ///< g [m/s²]
+
+  /// \throws std::invalid_argument on non-positive masses or lengths, negative inertias,
+  ///   CoM distances outside [0, length], or non-positive gravity.
+  void validate() const;
+};
+
+/// Body indices of the biped's trees.
+enum FiveLinkBody : int {
+  kStanceShank = 0,
+  kStanceThigh = 1,
+  kTrunk = 2,
+  kSwingThigh = 3,
+  kSwingShank = 4,
+};
+
+/// Scratch for `FiveLinkBiped::impact` (one per thread).
+struct ImpactWorkspace {
+  PlanarTreeWorkspace tree;
+  Matrix kkt;                      ///< 9 × 9
+  Vector rhs;                      ///< 9
+  Vector sol;                      ///< 9
+  Matrix jac;                      ///< 2 × 7
+  Vector qa;                       ///< 7
+  Vector qa_dot;                   ///< 7
+  Eigen::PartialPivLU<Matrix> lu;  ///< 9 × 9
+};
+
+/// Outcome of one impact; sized by `FiveLinkBiped::make_impact_result()`.
+struct ImpactResult {
+  Vector q_plus;       ///< relabeled configuration (5), Bauer2016 eq. (17) Δ_q
+  Vector qd_plus;      ///< relabeled velocities (5), eq. (17) Δ_q̇
+  Vector qa_dot_plus;  ///< augmented velocities after impact, before relabeling (7), eq. (16)
+  Eigen::Vector2d impulse = Eigen::Vector2d::Zero();  ///< F̂2 on the impacting foot [N s], eq. (16)
+  double kinetic_energy_before = 0.0;                 ///< [J]
+  double kinetic_energy_after = 0.0;                  ///< [J]
+};
+
+/// The 5-link biped: constant model (trees and the leg-swap map).
+class FiveLinkBiped {
+ public:
+  explicit FiveLinkBiped(const FiveLinkBipedParams& params = {});
+
+  [[nodiscard]] const FiveLinkBipedParams& params() const { return params_; }
+  /// Stance model, foot 1 pinned at the origin (5 coordinates).
+  [[nodiscard]] const PlanarTree& stance() const { return stance_; }
+  /// Augmented model q_a = [x1, y1, q] with the stance foot free (7 coordinates).
+  [[nodiscard]] const PlanarTree& augmented() const { return augmented_; }
+
+  /// Swing-foot position r2 relative to the stance foot [m].
+  [[nodiscard]] Eigen::Vector2d swing_foot(VecRef q, PlanarTreeWorkspace& ws) const;
+  /// Hip position relative to the stance foot [m].
+  [[nodiscard]] Eigen::Vector2d hip(VecRef q, PlanarTreeWorkspace& ws) const;
+
+  /// Leg swap (Bauer2016 eq. (17)) in these coordinates: q⁺ = R q⁻ + o, q̇⁺ = R q̇⁻. The offset
+  /// o = (π, 0, −π, 0, 0) appears because each leg segment's axis is reversed when the leg
+  /// changes role (stance axes point up, swing axes down).
+  [[nodiscard]] static Eigen::Matrix<double, 5, 5> relabel_matrix();
+  [[nodiscard]] static Eigen::Matrix<double, 5, 1> relabel_offset();
+
+  [[nodiscard]] ImpactWorkspace make_impact_workspace() const;
+  [[nodiscard]] static ImpactResult make_impact_result();
+
+  /// Plastic impact of the swing foot with simultaneous lift-off of the stance foot
+  /// (Bauer2016 eqs. (13)-(17)): with q_a⁻ = [0, 0, q⁻], q̇_a⁻ = [0, 0, q̇⁻], solves
+  ///   M_a q̇_a⁺ − J2ᵀ F̂2 = M_a q̇_a⁻,   J2 q̇_a⁺ = 0       (eqs. (14)-(16), J2 = ∂r2/∂q_a)
+  /// for q̇_a⁺ and F̂2, then relabels the legs (eq. (17)). No allocation.
+  /// \throws std::invalid_argument on wrong sizes.
+  void impact(VecRef q_minus, VecRef qd_minus, ImpactWorkspace& ws, ImpactResult& out) const;
+
+ private:
+  FiveLinkBipedParams params_;
+  PlanarTree stance_;
+  PlanarTree augmented_;
+};
+
+}  // namespace stride::models::multibody

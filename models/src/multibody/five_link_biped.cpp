@@ -1,0 +1,148 @@
+#include "stride/models/multibody/five_link_biped.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace stride::models::multibody {
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("FiveLinkBipedParams: " + what);
+}
+
+PlanarBody make_body(const char* name, int parent, double mass, double com, double inertia, double length) {
+  PlanarBody b;
+  b.name = name;
+  b.parent = parent;
+  b.mass = mass;
+  b.com_axial = com;
+  b.inertia = inertia;
+  b.length = length;
+  return b;
+}
+
+std::vector<PlanarBody> biped_bodies(const FiveLinkBipedParams& p) {
+  // Stance segments point up (foot → knee → hip): their CoM distance from the lower joint is
+  // length − (distance from the upper joint).
+  return {make_body("stance_shank", -1, p.shank_mass, p.shank_length - p.shank_com, p.shank_inertia,
+                    p.shank_length),
+          make_body("stance_thigh", 0, p.thigh_mass, p.thigh_length - p.thigh_com, p.thigh_inertia,
+                    p.thigh_length),
+          make_body("trunk", 1, p.trunk_mass, p.trunk_com, p.trunk_inertia, p.trunk_length),
+          make_body("swing_thigh", 1, p.thigh_mass, p.thigh_com, p.thigh_inertia, p.thigh_length),
+          make_body("swing_shank", 3, p.shank_mass, p.shank_com, p.shank_inertia, p.shank_length)};
+}
+
+const FiveLinkBipedParams& validated(const FiveLinkBipedParams& p) {
+  p.validate();
+  return p;
+}
+
+}  // namespace
+
+void FiveLinkBipedParams::validate() const {
+  for (double m : {trunk_mass, thigh_mass, shank_mass})
+    require(std::isfinite(m) && m > 0, "masses must be > 0");
+  for (double l : {trunk_length, thigh_length, shank_length})
+    require(std::isfinite(l) && l > 0, "lengths must be > 0");
+  for (double j : {trunk_inertia, thigh_inertia, shank_inertia})
+    require(std::isfinite(j) && j >= 0, "inertias must be >= 0");
+  require(trunk_com >= 0 && trunk_com <= trunk_length, "trunk_com must lie in [0, trunk_length]");
+  require(thigh_com >= 0 && thigh_com <= thigh_length, "thigh_com must lie in [0, thigh_length]");
+  require(shank_com >= 0 && shank_com <= shank_length, "shank_com must lie in [0, shank_length]");
+  require(std::isfinite(gravity) && gravity > 0, "gravity must be > 0, got " + std::to_string(gravity));
+}
+
+FiveLinkBiped::FiveLinkBiped(const FiveLinkBipedParams& params)
+    : params_(validated(params)),
+      stance_(biped_bodies(params), PlanarBase::kPinned, Eigen::Vector2d(0.0, -params.gravity)),
+      augmented_(biped_bodies(params), PlanarBase::kFloating, Eigen::Vector2d(0.0, -params.gravity)) {}
+
+Eigen::Vector2d FiveLinkBiped::swing_foot(VecRef q, PlanarTreeWorkspace& ws) const {
+  return stance_.distal_position(q, kSwingShank, ws);
+}
+
+Eigen::Vector2d FiveLinkBiped::hip(VecRef q, PlanarTreeWorkspace& ws) const {
+  return stance_.distal_position(q, kStanceThigh, ws);
+}
+
+Eigen::Matrix<double, 5, 5> FiveLinkBiped::relabel_matrix() {
+  // New stance shank = old swing shank reversed: φ0⁺ = φ4⁻ + π = q0 + q1 + q3 + q4 + π;
+  // new stance knee = −old swing knee; new trunk-to-stance-thigh = q2 − q3 − π;
+  // new inter-leg angle = −q3; new swing knee = −old stance knee.
+  Eigen::Matrix<double, 5, 5> r;
+  r << 1, 1, 0, 1, 1,  //
+      0, 0, 0, 0, -1,  //
+      0, 0, 1, -1, 0,  //
+      0, 0, 0, -1, 0,  //
+      0, -1, 0, 0, 0;
+  return r;
+}
+
+Eigen::Matrix<double, 5, 1> FiveLinkBiped::relabel_offset() {
+  Eigen::Matrix<double, 5, 1> o;
+  o << std::numbers::pi, 0, -std::numbers::pi, 0, 0;
+  return o;
+}
+
+ImpactWorkspace FiveLinkBiped::make_impact_workspace() const {
+  ImpactWorkspace ws;
+  ws.tree = augmented_.make_workspace();
+  ws.kkt = Matrix::Zero(9, 9);
+  ws.rhs = Vector::Zero(9);
+  ws.sol = Vector::Zero(9);
+  ws.jac = Matrix::Zero(2, 7);
+  ws.qa = Vector::Zero(7);
+  ws.qa_dot = Vector::Zero(7);
+  ws.lu = Eigen::PartialPivLU<Matrix>(9);
+  return ws;
+}
+
+ImpactResult FiveLinkBiped::make_impact_result() {
+  ImpactResult r;
+  r.q_plus = Vector::Zero(5);
+  r.qd_plus = Vector::Zero(5);
+  r.qa_dot_plus = Vector::Zero(7);
+  return r;
+}
+
+void FiveLinkBiped::impact(VecRef q_minus, VecRef qd_minus, ImpactWorkspace& ws, ImpactResult& out) const {
+  if (q_minus.size() != 5 || qd_minus.size() != 5)
+    throw std::invalid_argument("FiveLinkBiped::impact: expected q and qd of size 5, got " +
+                                std::to_string(q_minus.size()) + " and " + std::to_string(qd_minus.size()));
+  if (out.q_plus.size() != 5 || out.qd_plus.size() != 5 || out.qa_dot_plus.size() != 7)
+    throw std::invalid_argument("FiveLinkBiped::impact: result not sized by make_impact_result()");
+  if (ws.kkt.rows() != 9 || ws.jac.cols() != 7)
+    throw std::invalid_argument("FiveLinkBiped::impact: workspace not made by make_impact_workspace()");
+  // Bauer2016 eq. (13): configuration unchanged; eq. (16): q_a⁻ = [I; 0] q⁻ (our order [r1; q]).
+  ws.qa.head(2).setZero();
+  ws.qa.tail(5) = q_minus;
+  ws.qa_dot.head(2).setZero();
+  ws.qa_dot.tail(5) = qd_minus;
+  augmented_.mass_matrix(ws.qa, ws.tree, ws.kkt.topLeftCorner(7, 7));
+  // Bauer2016 eq. (15): F̂_a = (∂r2/∂q_a)ᵀ F̂2.
+  const Eigen::Vector2d foot(params_.shank_length, 0.0);
+  augmented_.point_jacobian(ws.qa, kSwingShank, foot, ws.tree, ws.jac);
+  ws.kkt.topRightCorner(7, 2) = -ws.jac.transpose();
+  ws.kkt.bottomLeftCorner(2, 7) = ws.jac;
+  ws.kkt.bottomRightCorner(2, 2).setZero();
+  // Bauer2016 eq. (14) with the plastic-impact condition ṙ2(q_a⁺) = 0.
+  ws.rhs.head(7).noalias() = ws.kkt.topLeftCorner(7, 7) * ws.qa_dot;
+  ws.rhs.tail(2).setZero();
+  out.kinetic_energy_before = 0.5 * ws.qa_dot.dot(ws.rhs.head(7));
+  ws.lu.compute(ws.kkt);
+  ws.sol = ws.lu.solve(ws.rhs);
+  out.qa_dot_plus = ws.sol.head(7);
+  out.impulse = ws.sol.tail(2);
+  ws.rhs.head(7).noalias() = ws.kkt.topLeftCorner(7, 7) * out.qa_dot_plus;
+  out.kinetic_energy_after = 0.5 * out.qa_dot_plus.dot(ws.rhs.head(7));
+  // Bauer2016 eq. (17): relabel the legs.
+  const Eigen::Matrix<double, 5, 5> r = relabel_matrix();
+  out.q_plus.noalias() = r * q_minus;
+  out.q_plus += relabel_offset();
+  out.qd_plus.noalias() = r * out.qa_dot_plus.tail(5);
+}
+
+}  // namespace stride::models::multibody

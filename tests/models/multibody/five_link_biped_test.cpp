@@ -1,0 +1,143 @@
+// FiveLinkBiped (issue #5): Bauer2016 Table 1 geometry and the plastic impact with leg swap,
+// Bauer2016 eqs. (13)-(18).
+
+#include "stride/models/multibody/five_link_biped.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace mb = stride::models::multibody;
+using mb::Matrix;
+using mb::Vector;
+using Vec2 = Eigen::Vector2d;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Both feet on the ground: straight legs at ±0.25 rad from the vertical, trunk leaning
+// forward 0.1 rad; the swing foot at x = 2 ℓ sin 0.25, y = 0 (ℓ = 0.892 m, leg length).
+Vector double_support_configuration() {
+  Vector q(5);
+  q << kPi / 2 - 0.25, 0.0, 0.35, -kPi + 0.5, 0.0;
+  return q;
+}
+
+// A pre-impact velocity with the body rotating forward about the stance foot (φ̇ < 0) and the
+// swing foot moving down.
+Vector pre_impact_velocity() {
+  Vector qd(5);
+  qd << -1.1, 0.3, 0.4, 1.2, -0.5;
+  return qd;
+}
+
+}  // namespace
+
+// Bauer2016 Table 1: m = 80.0 kg total (48.2 + 2·11.3 + 2·4.56 = 79.92 kg, as rounded in the
+// table); standing on a straight leg, the centre-of-mass heights are the Table 1 distances
+// (hip at ℓ_ls + ℓ_lt = 0.892 m).
+TEST(PlanarFiveLinkBiped, TableOneGeometry) {
+  mb::FiveLinkBiped biped;
+  auto ws = biped.stance().make_workspace();
+  EXPECT_NEAR(biped.stance().total_mass(), 79.92, 1e-12);
+  Vector q(5);
+  q << kPi / 2, 0, 0, -kPi, 0;
+  EXPECT_LT((biped.hip(q, ws) - Vec2(0, 0.892)).norm(), 1e-12);
+  EXPECT_LT((biped.swing_foot(q, ws) - Vec2(0, 0)).norm(), 1e-12);
+  const double y_com = (4.56 * (0.446 - 0.267) + 11.3 * (0.892 - 0.183) + 48.2 * (0.892 + 0.289) +
+                        11.3 * (0.892 - 0.183) + 4.56 * (0.892 - 0.446 - 0.267)) /
+                       79.92;
+  EXPECT_NEAR(biped.stance().com_position(q, ws).y(), y_com, 1e-12);
+  EXPECT_NEAR(biped.stance().com_position(q, ws).x(), 0.0, 1e-12);
+  const Vec2 foot = biped.swing_foot(double_support_configuration(), ws);
+  EXPECT_NEAR(foot.x(), 2 * 0.892 * std::sin(0.25), 1e-12);
+  EXPECT_NEAR(foot.y(), 0.0, 1e-12);
+
+  mb::FiveLinkBipedParams bad;
+  bad.thigh_mass = -1;
+  EXPECT_THROW(mb::FiveLinkBiped{bad}, std::invalid_argument);
+  bad = {};
+  bad.shank_com = 0.5;
+  EXPECT_THROW(mb::FiveLinkBiped{bad}, std::invalid_argument);
+}
+
+// The leg swap is an involution: R² = I and R o + o ≡ 0 (mod 2π).
+TEST(PlanarFiveLinkBiped, RelabelIsInvolution) {
+  const auto r = mb::FiveLinkBiped::relabel_matrix();
+  const auto o = mb::FiveLinkBiped::relabel_offset();
+  EXPECT_LT((r * r - Eigen::Matrix<double, 5, 5>::Identity()).norm(), 1e-15);
+  const Eigen::Matrix<double, 5, 1> twice = r * o + o;
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(std::remainder(twice(i), 2 * kPi), 0.0, 1e-14);
+}
+
+// Bauer2016 eqs. (14)-(18): after the impact the impacting foot is at rest, the angular momentum
+// about it is unchanged (eq. 18), kinetic energy is lost (not gained), the impulse pushes up,
+// and the relabeled state describes the same motion in the new stance model.
+TEST(PlanarFiveLinkBiped, ImpactMapIdentities) {
+  mb::FiveLinkBiped biped;
+  auto iws = biped.make_impact_workspace();
+  auto result = mb::FiveLinkBiped::make_impact_result();
+  auto ws = biped.augmented().make_workspace();
+  auto wp = biped.stance().make_workspace();
+  const Vector q = double_support_configuration();
+  const Vector qd = pre_impact_velocity();
+  ASSERT_LT(biped.stance().point_velocity(q, qd, mb::kSwingShank, Vec2(0.446, 0), wp).y(), 0.0);
+  biped.impact(q, qd, iws, result);
+
+  Vector qa(7), qa_minus(7);
+  qa << 0, 0, q;
+  qa_minus << 0, 0, qd;
+  const Vec2 foot_local(0.446, 0);
+  const Vec2 r2 = biped.augmented().point_position(qa, mb::kSwingShank, foot_local, ws);
+  // Post-impact swing-foot velocity zero.
+  EXPECT_LT(biped.augmented().point_velocity(qa, result.qa_dot_plus, mb::kSwingShank, foot_local, ws).norm(),
+            1e-12);
+  // Eq. (18): L2⁺ = L2⁻.
+  const double l2_minus = biped.augmented().angular_momentum(qa, qa_minus, r2, ws);
+  const double l2_plus = biped.augmented().angular_momentum(qa, result.qa_dot_plus, r2, ws);
+  EXPECT_NEAR(l2_plus, l2_minus, 1e-12 * std::abs(l2_minus));
+  // Same momentum in the relabeled stance model about its pin (the new stance foot).
+  EXPECT_NEAR(biped.stance().angular_momentum(result.q_plus, result.qd_plus, Vec2::Zero(), wp), l2_minus,
+              1e-12 * std::abs(l2_minus));
+  // Energy: T⁻ equals the pinned model's, the loss is non-negative, and the relabeled state
+  // carries exactly the post-impact kinetic energy.
+  EXPECT_NEAR(result.kinetic_energy_before, biped.stance().kinetic_energy(q, qd, wp), 1e-12);
+  EXPECT_GE(result.kinetic_energy_before - result.kinetic_energy_after, 0.0);
+  EXPECT_GT(result.kinetic_energy_before - result.kinetic_energy_after, 1e-3);  // a real loss
+  EXPECT_NEAR(biped.stance().kinetic_energy(result.q_plus, result.qd_plus, wp), result.kinetic_energy_after,
+              1e-10);
+  // Impulse on the landing foot points up (the foot was moving down).
+  EXPECT_GT(result.impulse.y(), 0.0);
+  // Impulse balance of linear momentum: m Δv_com = F̂2 (foot 1 carries no impulse, F1 = 0).
+  Matrix jc(2, 7);
+  biped.augmented().com_jacobian(qa, ws, jc);
+  const Vec2 dp = biped.augmented().total_mass() * jc * (result.qa_dot_plus - qa_minus);
+  EXPECT_LT((dp - result.impulse).norm(), 1e-10 * result.impulse.norm());
+
+  // Relabeled geometry: seen from the new stance foot (old r2), the new swing foot is the old
+  // stance foot, the hip and the trunk's CoM are where they were.
+  EXPECT_LT((biped.swing_foot(result.q_plus, wp) - (-r2)).norm(), 1e-12);
+  EXPECT_LT((biped.hip(result.q_plus, wp) - (biped.hip(q, wp) - r2)).norm(), 1e-12);
+  const Vec2 trunk_com(0.289, 0);
+  EXPECT_LT((biped.stance().point_position(result.q_plus, mb::kTrunk, trunk_com, wp) -
+             (biped.stance().point_position(q, mb::kTrunk, trunk_com, wp) - r2))
+                .norm(),
+            1e-12);
+  // Velocities after relabeling: every point moves as in the augmented model after impact.
+  const Vec2 v_trunk_aug =
+      biped.augmented().point_velocity(qa, result.qa_dot_plus, mb::kTrunk, trunk_com, ws);
+  const Vec2 v_trunk_new =
+      biped.stance().point_velocity(result.q_plus, result.qd_plus, mb::kTrunk, trunk_com, wp);
+  EXPECT_LT((v_trunk_aug - v_trunk_new).norm(), 1e-12);
+  const Vec2 v_old_stance_foot = result.qa_dot_plus.head(2);
+  EXPECT_LT((biped.stance().point_velocity(result.q_plus, result.qd_plus, mb::kSwingShank, foot_local, wp) -
+             v_old_stance_foot)
+                .norm(),
+            1e-12);
+
+  Vector wrong(4);
+  EXPECT_THROW(biped.impact(wrong, qd, iws, result), std::invalid_argument);
+}
