@@ -42,6 +42,24 @@ const FiveLinkBipedParams& validated(const FiveLinkBipedParams& p) {
 
 }  // namespace
 
+FiveLinkBipedParams FiveLinkBipedParams::rabbit() {
+  FiveLinkBipedParams p;
+  p.trunk_mass = 17.1;
+  p.thigh_mass = 6.8;
+  p.shank_mass = 3.2;
+  p.trunk_length = 0.63;
+  p.thigh_length = 0.4;
+  p.shank_length = 0.4;
+  p.trunk_com = 0.24;
+  p.thigh_com = 0.11;
+  p.shank_com = 0.24;
+  p.trunk_inertia = 1.33;
+  p.thigh_inertia = 0.47;
+  p.shank_inertia = 0.20;
+  p.gravity = 9.81;
+  return p;
+}
+
 void FiveLinkBipedParams::validate() const {
   for (double m : {trunk_mass, thigh_mass, shank_mass})
     require(std::isfinite(m) && m > 0, "masses must be > 0");
@@ -85,6 +103,63 @@ Eigen::Matrix<double, 5, 1> FiveLinkBiped::relabel_offset() {
   Eigen::Matrix<double, 5, 1> o;
   o << std::numbers::pi, 0, -std::numbers::pi, 0, 0;
   return o;
+}
+
+Eigen::Vector2d FiveLinkBiped::knee_flexion(VecRef q) {
+  if (q.size() != 5)
+    throw std::invalid_argument("FiveLinkBiped: expected q of size 5, got " + std::to_string(q.size()));
+  return {q(1), -q(4)};
+}
+
+Eigen::Vector2d FiveLinkBiped::stance_force(VecRef q, VecRef qd, VecRef qdd, PlanarTreeWorkspace& ws) const {
+  if (q.size() != 5 || qd.size() != 5 || qdd.size() != 5)
+    throw std::invalid_argument("FiveLinkBiped::stance_force: expected q, qd, qdd of size 5");
+  // Only the two translational rows are needed: with the foot held (ṙ1 = r̈1 = 0) they read
+  // M_a[0:2, angles] q̈ + c_a[0:2] + G_a[0:2] = F1 (actuators act on joints only). The
+  // translational rows of M_a are the CoM Jacobian times m; c_a[0:2] = m J̇_com q̇ and
+  // G_a[0:2] = −m g (planar_tree.cpp), so F1 = m (r̈_com − g).
+  Eigen::Matrix<double, 7, 1> qa, qda;
+  qa << 0.0, 0.0, q;
+  qda << 0.0, 0.0, qd;
+  Eigen::Matrix<double, 7, 1> c, g;
+  augmented_.coriolis(qa, qda, ws, c);
+  augmented_.gravity(qa, ws, g);
+  Eigen::Matrix<double, 2, 7> jc;
+  augmented_.com_jacobian(qa, ws, jc);
+  const double m = augmented_.total_mass();
+  return m * (jc.rightCols(5) * qdd) + c.head(2) + g.head(2);
+}
+
+void FiveLinkBiped::check_stance(double t, VecRef q, VecRef qd, VecRef qdd, const ContactLimits& limits,
+                                 PlanarTreeWorkspace& ws, std::vector<ContactViolation>& out) const {
+  const Eigen::Vector2d f = stance_force(q, qd, qdd, ws);
+  // Bauer2016 eq. (23) (unilateral) and eq. (24) (stiction), ground-on-robot sign.
+  if (f.y() < 0.0) out.push_back({"stance_unilateral", t, f.y()});
+  if (std::abs(f.x()) > limits.friction_coefficient * std::abs(f.y()))
+    out.push_back({"stance_friction", t, std::abs(f.x()) - limits.friction_coefficient * std::abs(f.y())});
+  Eigen::Matrix<double, 7, 1> qa;
+  qa << 0.0, 0.0, q;
+  const double foot_y =
+      augmented_.point_position(qa, kSwingShank, Eigen::Vector2d(params_.shank_length, 0.0), ws).y();
+  if (foot_y < -limits.ground_tolerance) out.push_back({"swing_foot_below_ground", t, foot_y});
+  const Eigen::Vector2d knees = knee_flexion(q);
+  if (knees(0) < -limits.knee_tolerance) out.push_back({"stance_knee_hyperextension", t, knees(0)});
+  if (knees(1) < -limits.knee_tolerance) out.push_back({"swing_knee_hyperextension", t, knees(1)});
+}
+
+void FiveLinkBiped::check_impact(double t, VecRef q_minus, const ImpactResult& impact,
+                                 const ContactLimits& limits, PlanarTreeWorkspace& ws,
+                                 std::vector<ContactViolation>& out) const {
+  const Eigen::Vector2d f = impact.impulse;
+  if (f.y() < 0.0) out.push_back({"impact_unilateral", t, f.y()});
+  if (std::abs(f.x()) > limits.friction_coefficient * std::abs(f.y()))
+    out.push_back({"impact_friction", t, std::abs(f.x()) - limits.friction_coefficient * std::abs(f.y())});
+  // Bauer2016 eq. (21): the swing foot is on the ground at impact.
+  const double foot_y = swing_foot(q_minus, ws).y();
+  if (std::abs(foot_y) > limits.ground_tolerance) out.push_back({"impact_foot_off_ground", t, foot_y});
+  // Bauer2016 eq. (22): the old stance foot (new swing foot) leaves the ground.
+  const double liftoff = impact.qa_dot_plus(1);
+  if (!(liftoff > 0.0)) out.push_back({"impact_no_liftoff", t, liftoff});
 }
 
 ImpactWorkspace FiveLinkBiped::make_impact_workspace() const {

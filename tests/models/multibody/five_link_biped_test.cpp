@@ -8,6 +8,8 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace mb = stride::models::multibody;
 using mb::Matrix;
@@ -76,21 +78,25 @@ TEST(PlanarFiveLinkBiped, RelabelIsInvolution) {
 // Bauer2016 eqs. (14)-(18): after the impact the impacting foot is at rest, the angular momentum
 // about it is unchanged (eq. 18), kinetic energy is lost (not gained), the impulse pushes up,
 // and the relabeled state describes the same motion in the new stance model.
-TEST(PlanarFiveLinkBiped, ImpactMapIdentities) {
-  mb::FiveLinkBiped biped;
+class PlanarFiveLinkBipedRobots : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PlanarFiveLinkBipedRobots, ImpactMapIdentities) {
+  const mb::FiveLinkBipedParams params =
+      GetParam() ? mb::FiveLinkBipedParams::rabbit() : mb::FiveLinkBipedParams{};
+  mb::FiveLinkBiped biped(params);
   auto iws = biped.make_impact_workspace();
   auto result = mb::FiveLinkBiped::make_impact_result();
   auto ws = biped.augmented().make_workspace();
   auto wp = biped.stance().make_workspace();
   const Vector q = double_support_configuration();
   const Vector qd = pre_impact_velocity();
-  ASSERT_LT(biped.stance().point_velocity(q, qd, mb::kSwingShank, Vec2(0.446, 0), wp).y(), 0.0);
+  const Vec2 foot_local(params.shank_length, 0);
+  ASSERT_LT(biped.stance().point_velocity(q, qd, mb::kSwingShank, foot_local, wp).y(), 0.0);
   biped.impact(q, qd, iws, result);
 
   Vector qa(7), qa_minus(7);
   qa << 0, 0, q;
   qa_minus << 0, 0, qd;
-  const Vec2 foot_local(0.446, 0);
   const Vec2 r2 = biped.augmented().point_position(qa, mb::kSwingShank, foot_local, ws);
   // Post-impact swing-foot velocity zero.
   EXPECT_LT(biped.augmented().point_velocity(qa, result.qa_dot_plus, mb::kSwingShank, foot_local, ws).norm(),
@@ -121,7 +127,7 @@ TEST(PlanarFiveLinkBiped, ImpactMapIdentities) {
   // stance foot, the hip and the trunk's CoM are where they were.
   EXPECT_LT((biped.swing_foot(result.q_plus, wp) - (-r2)).norm(), 1e-12);
   EXPECT_LT((biped.hip(result.q_plus, wp) - (biped.hip(q, wp) - r2)).norm(), 1e-12);
-  const Vec2 trunk_com(0.289, 0);
+  const Vec2 trunk_com(params.trunk_com, 0);
   EXPECT_LT((biped.stance().point_position(result.q_plus, mb::kTrunk, trunk_com, wp) -
              (biped.stance().point_position(q, mb::kTrunk, trunk_com, wp) - r2))
                 .norm(),
@@ -140,4 +146,96 @@ TEST(PlanarFiveLinkBiped, ImpactMapIdentities) {
 
   Vector wrong(4);
   EXPECT_THROW(biped.impact(wrong, qd, iws, result), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(PlanarBipeds, PlanarFiveLinkBipedRobots, ::testing::Values(false, true),
+                         [](const auto& info) {
+                           return info.param ? std::string("rabbit") : std::string("bauer");
+                         });
+
+// RABBIT's tree from the same engine: total mass 17.1 + 2·6.8 + 2·3.2 = 37.1 kg (Farrell
+// Table I), hip at 0.8 m standing, M(q) symmetric positive definite.
+TEST(PlanarFiveLinkBiped, RabbitGeometry) {
+  mb::FiveLinkBiped rabbit(mb::FiveLinkBipedParams::rabbit());
+  auto ws = rabbit.stance().make_workspace();
+  EXPECT_NEAR(rabbit.stance().total_mass(), 37.1, 1e-12);
+  Vector q(5);
+  q << kPi / 2, 0, 0, -kPi, 0;
+  EXPECT_LT((rabbit.hip(q, ws) - Vec2(0, 0.8)).norm(), 1e-12);
+  // Torso CoM 0.24 m above the hip.
+  EXPECT_LT((rabbit.stance().point_position(q, mb::kTrunk, Vec2(0.24, 0), ws) - Vec2(0, 1.04)).norm(), 1e-12);
+}
+
+// Stance-foot reaction: at rest F1 = (0, m g); along a motion F1 = m (r̈_com − g) with r̈_com by
+// central second differences of the CoM along q(t) = q0 + v t + ½ a t².
+TEST(PlanarFiveLinkBiped, StanceForceMatchesNewton) {
+  mb::FiveLinkBiped biped;
+  auto wa = biped.augmented().make_workspace();
+  auto wp = biped.stance().make_workspace();
+  const double m = biped.stance().total_mass();
+  Vector q(5), zero = Vector::Zero(5);
+  q << kPi / 2, 0, 0, -kPi, 0;
+  EXPECT_LT((biped.stance_force(q, zero, zero, wa) - Vec2(0, m * 9.81)).norm(), 1e-10);
+
+  const Vector q0 = double_support_configuration();
+  const Vector v = pre_impact_velocity();
+  Vector a(5);
+  a << 0.7, -2.0, 1.5, 3.0, -4.0;
+  const double h = 1e-4;
+  auto q_at = [&](double t) -> Vector { return q0 + v * t + 0.5 * a * t * t; };
+  const Vec2 acc = (biped.stance().com_position(q_at(h), wp) - 2 * biped.stance().com_position(q_at(0), wp) +
+                    biped.stance().com_position(q_at(-h), wp)) /
+                   (h * h);
+  const Vec2 expected = m * (acc - Vec2(0, -9.81));
+  EXPECT_LT((biped.stance_force(q0, v, a, wa) - expected).norm(), 1e-5 * expected.norm());
+}
+
+TEST(PlanarFiveLinkBiped, ContactChecksNameViolations) {
+  mb::FiveLinkBiped biped;
+  auto wa = biped.augmented().make_workspace();
+  auto wp = biped.stance().make_workspace();
+  const mb::ContactLimits limits;
+  std::vector<mb::ContactViolation> out;
+  Vector q(5), zero = Vector::Zero(5);
+  q << kPi / 2, 0.2, -0.2, -kPi + 0.1, -0.3;  // flexed knees, swing foot above ground
+  biped.check_stance(0.5, q, zero, zero, limits, wa, out);
+  EXPECT_TRUE(out.empty());
+  // Leaning forward 0.5 rad and rotating down faster than gravity can pull it: the CoM's
+  // downward acceleration exceeds g, so the foot would have to pull (F1y < 0).
+  Vector lean = q;
+  lean(0) = kPi / 2 - 0.5;
+  Vector qdd = Vector::Zero(5);
+  qdd(0) = -60.0;
+  biped.check_stance(0.7, lean, zero, qdd, limits, wa, out);
+  bool unilateral = false;
+  for (const auto& v : out) unilateral = unilateral || (v.name == "stance_unilateral" && v.time == 0.7);
+  EXPECT_TRUE(unilateral);
+  out.clear();
+  Vector hyper = q;
+  hyper(1) = -0.05;
+  hyper(4) = 0.05;
+  biped.check_stance(1.0, hyper, zero, zero, limits, wa, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].name, "stance_knee_hyperextension");
+  EXPECT_EQ(out[1].name, "swing_knee_hyperextension");
+  EXPECT_NEAR(out[0].value, -0.05, 1e-15);
+
+  // Impact from the double-support state: foot on the ground; an impact computed with the swing
+  // foot in the air is flagged (eq. 21).
+  auto iws = biped.make_impact_workspace();
+  auto result = mb::FiveLinkBiped::make_impact_result();
+  out.clear();
+  biped.impact(double_support_configuration(), pre_impact_velocity(), iws, result);
+  biped.check_impact(2.0, double_support_configuration(), result, limits, wp, out);
+  // This state satisfies all of eqs. (21)-(24): F̂2 = (−9.34, 28.79) N s, |F̂2x|/F̂2y = 0.32 < μ0,
+  // and the old stance foot rises at 0.30 m/s.
+  EXPECT_TRUE(out.empty()) << out.front().name;
+  EXPECT_NEAR(result.impulse.x(), -9.3443, 1e-3);
+  EXPECT_NEAR(result.impulse.y(), 28.7902, 1e-3);
+  out.clear();
+  biped.impact(q, pre_impact_velocity(), iws, result);
+  biped.check_impact(3.0, q, result, limits, wp, out);
+  bool off_ground = false;
+  for (const auto& v : out) off_ground = off_ground || v.name == "impact_foot_off_ground";
+  EXPECT_TRUE(off_ground);
 }

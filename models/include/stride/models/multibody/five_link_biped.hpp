@@ -24,6 +24,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <string>
+#include <vector>
 
 #include "stride/models/multibody/planar_tree.hpp"
 
@@ -48,6 +50,12 @@ struct FiveLinkBipedParams {
   double shank_inertia = 0.126;  ///< J_ls [kg m²]
   double gravity = 9.81;         ///< g [m/s²]
 
+  /// RABBIT (the 5-link biped of Farrell's paper): femur/tibia/torso lengths 0.4 / 0.4 /
+  /// 0.63 m and masses 6.8 / 3.2 / 17.1 kg (Farrell Table I); inertias 0.47 / 0.20 / 1.33 kg m²
+  /// and centre-of-mass distances 0.11 m from the hip (femur), 0.24 m from the knee (tibia),
+  /// 0.24 m from the hip (torso) (Chevallereau et al. 2003, the RABBIT test-bed description).
+  static FiveLinkBipedParams rabbit();
+
   /// \throws std::invalid_argument on non-positive masses or lengths, negative inertias,
   ///   CoM distances outside [0, length], or non-positive gravity.
   void validate() const;
@@ -60,6 +68,25 @@ enum FiveLinkBody : int {
   kTrunk = 2,
   kSwingThigh = 3,
   kSwingShank = 4,
+};
+
+/// One violated contact or posture condition (Bauer2016 eqs. (21)-(24)).
+struct ContactViolation {
+  /// "stance_unilateral" (F1y < 0), "stance_friction" (|F1x| > μ0 F1y), "impact_unilateral"
+  /// (F̂2y < 0), "impact_friction" (|F̂2x| > μ0 F̂2y), "impact_foot_off_ground" (eq. 21),
+  /// "impact_no_liftoff" (eq. 22: the new swing foot does not rise), "swing_foot_below_ground",
+  /// "stance_knee_hyperextension", "swing_knee_hyperextension".
+  std::string name;
+  double time = 0.0;   ///< [s]
+  double value = 0.0;  ///< the offending quantity (its sign or excess, see `name`)
+};
+
+/// Limits of the contact checks. Forces are ground-on-robot with y up, so unilateral contact
+/// is F_y ≥ 0 here (Bauer2016 eq. (23) writes F_1y ≤ 0, F̂_2y ≤ 0 for its sign convention).
+struct ContactLimits {
+  double friction_coefficient = 0.6;  ///< μ0, Bauer2016 Table 1
+  double ground_tolerance = 1e-9;     ///< [m], allowed |r2y| at impact and swing-foot depth
+  double knee_tolerance = 0.0;        ///< [rad], allowed hyperextension
 };
 
 /// Scratch for `FiveLinkBiped::impact` (one per thread).
@@ -105,6 +132,25 @@ class FiveLinkBiped {
   /// changes role (stance axes point up, swing axes down).
   [[nodiscard]] static Eigen::Matrix<double, 5, 5> relabel_matrix();
   [[nodiscard]] static Eigen::Matrix<double, 5, 1> relabel_offset();
+
+  /// Knee flexion angles (stance, swing) [rad]: positive when flexed, negative when
+  /// hyperextended (stance: q1; swing: −q4, because the swing leg's axes point down).
+  [[nodiscard]] static Eigen::Vector2d knee_flexion(VecRef q);
+
+  /// Ground reaction force F1 on the stance foot (ground on robot, y up) [N] along a motion with
+  /// accelerations q̈: the first two rows of the augmented model (Bauer2016 eqs. (13)-(16) with
+  /// the foot held, r̈1 = 0): F1 = [M_a q̈_a + c_a + G_a]_{x,y}, which equals m (r̈_com − g).
+  /// `ws` must come from `augmented().make_workspace()`.
+  [[nodiscard]] Eigen::Vector2d stance_force(VecRef q, VecRef qd, VecRef qdd, PlanarTreeWorkspace& ws) const;
+
+  /// Appends the violated single-support conditions at time t (Bauer2016 eqs. (23), (24) for F1,
+  /// swing foot above ground, knees not hyperextended) to `out`. `ws`: augmented workspace.
+  void check_stance(double t, VecRef q, VecRef qd, VecRef qdd, const ContactLimits& limits,
+                    PlanarTreeWorkspace& ws, std::vector<ContactViolation>& out) const;
+  /// Appends the violated impact conditions (Bauer2016 eqs. (21)-(24) for F̂2 and lift-off of
+  /// the old stance foot) of an impact computed from `q_minus` to `out`. `ws`: stance workspace.
+  void check_impact(double t, VecRef q_minus, const ImpactResult& impact, const ContactLimits& limits,
+                    PlanarTreeWorkspace& ws, std::vector<ContactViolation>& out) const;
 
   [[nodiscard]] ImpactWorkspace make_impact_workspace() const;
   [[nodiscard]] static ImpactResult make_impact_result();
