@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -238,4 +239,35 @@ TEST(PlanarFiveLinkBiped, ContactChecksNameViolations) {
   bool off_ground = false;
   for (const auto& v : out) off_ground = off_ground || v.name == "impact_foot_off_ground";
   EXPECT_TRUE(off_ground);
+}
+
+// Bauer2016 eq. (2): L̇1 = −r_CoM,x m g about the stance foot when no torque acts at the foot.
+// Checked along the passive motion (q̈ = −M⁻¹(c + G) at q0) by central differences of L1.
+TEST_P(PlanarFiveLinkBipedRobots, AngularMomentumRateAboutStanceFoot) {
+  const mb::FiveLinkBipedParams params =
+      GetParam() ? mb::FiveLinkBipedParams::rabbit() : mb::FiveLinkBipedParams{};
+  mb::FiveLinkBiped biped(params);
+  const auto& tree = biped.stance();
+  auto ws = tree.make_workspace();
+  const Vector q0 = double_support_configuration();
+  const Vector v = pre_impact_velocity();
+  // Passive accelerations at q0: q̈ = −M⁻¹(c + G), so τ = 0.
+  Matrix m(5, 5);
+  Vector c(5), g(5);
+  tree.mass_matrix(q0, ws, m);
+  tree.coriolis(q0, v, ws, c);
+  tree.gravity(q0, ws, g);
+  const Vector a = m.ldlt().solve(-(c + g));
+  const double h = 1e-5;
+  auto l1 = [&](double t) {
+    const Vector q = q0 + v * t + 0.5 * a * t * t;
+    const Vector qd = v + a * t;
+    return tree.angular_momentum(q, qd, Vec2::Zero(), ws);
+  };
+  const double l1_dot = (l1(h) - l1(-h)) / (2 * h);
+  const double expected = -tree.com_position(q0, ws).x() * tree.total_mass() * params.gravity;
+  EXPECT_NEAR(l1_dot, expected, 1e-6 * std::abs(expected));
+  // Bauer2016 eq. (11): L1 is the momentum conjugate to the absolute angle (here q0, since
+  // rotating the whole robot about the pin is a change of q0 alone): L1 = (M q̇)_0.
+  EXPECT_NEAR(tree.angular_momentum(q0, v, Vec2::Zero(), ws), (m * v)(0), 1e-10 * std::abs((m * v)(0)));
 }

@@ -1,0 +1,96 @@
+// "No allocation in the evaluation path" (DESIGN.md, issue #5): every PlanarTree and
+// FiveLinkBiped evaluation, given its workspace, runs without a heap allocation. Counted by
+// interposing malloc for this test executable (glibc: forwards to __libc_malloc).
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+
+#include "stride/models/multibody/five_link_biped.hpp"
+#include "stride/models/multibody/planar_tree.hpp"
+
+extern "C" void* __libc_malloc(std::size_t size);
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+extern "C" void* malloc(std::size_t size) noexcept {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+
+namespace mb = stride::models::multibody;
+
+namespace {
+
+void start_counting() {
+  g_allocations = 0;
+  g_counting = true;
+}
+
+long stop_counting() {
+  g_counting = false;
+  return g_allocations.load();
+}
+
+}  // namespace
+
+TEST(PlanarNoAllocation, TreeEvaluations) {
+  for (auto base : {mb::PlanarBase::kPinned, mb::PlanarBase::kFloating}) {
+    mb::FiveLinkBiped biped;
+    const mb::PlanarTree& tree = base == mb::PlanarBase::kPinned ? biped.stance() : biped.augmented();
+    const int n = tree.num_q();
+    auto ws = tree.make_workspace();
+    mb::Vector q = mb::Vector::LinSpaced(n, 0.3, 1.9), qd = mb::Vector::LinSpaced(n, -1.0, 2.0);
+    mb::Vector c(n), g(n);
+    mb::Matrix m(n, n), cm(n, n), jac(2, n);
+    Eigen::RowVectorXd row(n);
+    double sink = 0.0;
+    // Sanity: the counter works.
+    start_counting();
+    mb::Vector probe(50);
+    EXPECT_GE(stop_counting(), 1);
+    probe.setZero();
+
+    start_counting();
+    tree.mass_matrix(q, ws, m);
+    tree.coriolis(q, qd, ws, c);
+    tree.coriolis_matrix(q, qd, ws, cm);
+    tree.gravity(q, ws, g);
+    sink += tree.point_position(q, 4, Eigen::Vector2d(0.2, 0.1), ws).x();
+    tree.point_jacobian(q, 4, Eigen::Vector2d(0.2, 0.1), ws, jac);
+    sink += tree.point_velocity(q, qd, 2, Eigen::Vector2d(0.2, 0.0), ws).y();
+    sink += tree.com_position(q, ws).x();
+    tree.com_jacobian(q, ws, jac);
+    sink += tree.kinetic_energy(q, qd, ws);
+    sink += tree.potential_energy(q, ws);
+    tree.angular_momentum_row(q, Eigen::Vector2d(0.1, 0.0), ws, row);
+    sink += tree.angular_momentum(q, qd, Eigen::Vector2d(0.1, 0.0), ws);
+    const long allocations = stop_counting();
+    EXPECT_EQ(allocations, 0) << "base " << static_cast<int>(base);
+    EXPECT_TRUE(std::isfinite(sink + m.sum() + c.sum() + cm.sum() + g.sum() + jac.sum() + row.sum()));
+  }
+}
+
+TEST(PlanarNoAllocation, BipedImpactAndContact) {
+  mb::FiveLinkBiped biped;
+  auto iws = biped.make_impact_workspace();
+  auto result = mb::FiveLinkBiped::make_impact_result();
+  auto wa = biped.augmented().make_workspace();
+  mb::Vector q(5), qd(5), qdd(5);
+  q << std::numbers::pi / 2 - 0.25, 0.0, 0.35, -std::numbers::pi + 0.5, 0.0;
+  qd << -1.1, 0.3, 0.4, 1.2, -0.5;
+  qdd << 0.7, -2.0, 1.5, 3.0, -4.0;
+  start_counting();
+  biped.impact(q, qd, iws, result);
+  const Eigen::Vector2d f = biped.stance_force(q, qd, qdd, wa);
+  const long allocations = stop_counting();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(result.impulse.y(), 0.0);
+  EXPECT_TRUE(f.allFinite());
+}
