@@ -162,6 +162,45 @@ void FiveLinkBiped::check_impact(double t, VecRef q_minus, const ImpactResult& i
   if (!(liftoff > 0.0)) out.push_back({"impact_no_liftoff", t, liftoff});
 }
 
+Eigen::Matrix<double, 5, 5> FiveLinkBiped::bauer_to_tree_matrix() {
+  Eigen::Matrix<double, 5, 5> h;
+  h << 1, 0, 1, 0, 1,  //
+      0, 0, -1, 0, 0,  //
+      -1, 0, 0, 0, 0,  //
+      -1, 1, 0, 0, 0,  //
+      0, 0, 0, 1, 0;
+  return h;
+}
+
+Eigen::Matrix<double, 5, 1> FiveLinkBiped::bauer_to_tree_offset() {
+  Eigen::Matrix<double, 5, 1> o;
+  o << std::numbers::pi / 2, 0, 0, -std::numbers::pi, 0;
+  return o;
+}
+
+Eigen::Matrix<double, 5, 1> FiveLinkBiped::tree_from_bauer(VecRef q_bauer) {
+  if (q_bauer.size() != 5)
+    throw std::invalid_argument("FiveLinkBiped: expected q of size 5, got " + std::to_string(q_bauer.size()));
+  return bauer_to_tree_matrix() * q_bauer + bauer_to_tree_offset();
+}
+
+Eigen::Matrix<double, 5, 1> FiveLinkBiped::bauer_from_tree(VecRef q_tree) {
+  if (q_tree.size() != 5)
+    throw std::invalid_argument("FiveLinkBiped: expected q of size 5, got " + std::to_string(q_tree.size()));
+  // Inverse of H: q1 = −t2, q3 = −t1, q2 = t3 + π + q1, q4 = t4, q5 = t0 − π/2 − q1 − q3.
+  Eigen::Matrix<double, 5, 1> b;
+  const double q1 = -q_tree(2);
+  const double q3 = -q_tree(1);
+  b << q1, q_tree(3) + std::numbers::pi + q1, q3, q_tree(4), q_tree(0) - std::numbers::pi / 2 - q1 - q3;
+  return b;
+}
+
+Eigen::Matrix<double, 1, 5> FiveLinkBiped::bauer_theta_row() {
+  Eigen::Matrix<double, 1, 5> c;
+  c << 1, 0, 0.5, 0, 1;
+  return c;
+}
+
 ImpactWorkspace FiveLinkBiped::make_impact_workspace() const {
   ImpactWorkspace ws;
   ws.tree = augmented_.make_workspace();

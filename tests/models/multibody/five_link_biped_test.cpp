@@ -271,3 +271,49 @@ TEST_P(PlanarFiveLinkBipedRobots, AngularMomentumRateAboutStanceFoot) {
   // rotating the whole robot about the pin is a change of q0 alone): L1 = (M q̇)_0.
   EXPECT_NEAR(tree.angular_momentum(q0, v, Vec2::Zero(), ws), (m * v)(0), 1e-10 * std::abs((m * v)(0)));
 }
+
+// Bauer2016's coordinates: the map is invertible; the leg swap of eq. (17) is a pure swap of
+// the legs' angles there (q1↔q2, q3↔q4) and equals our relabel map modulo 2π; M_B = Hᵀ M H does
+// not depend on q_A = q5 (stated before eq. (3)); θ of eq. (8) is the hip→foot-1 line's angle
+// from the downward vertical (equal thigh and shank, Table 1); L1 of eq. (11) from M̃ of eqs.
+// (9)-(10) equals the angular momentum about foot 1.
+TEST(PlanarFiveLinkBiped, BauerCoordinates) {
+  mb::FiveLinkBiped biped;
+  const auto& tree = biped.stance();
+  auto ws = tree.make_workspace();
+  const auto h = mb::FiveLinkBiped::bauer_to_tree_matrix();
+  Vector qb(5), qbd(5);
+  qb << 0.3, -0.4, -0.2, -0.6, 0.1;
+  qbd << 0.5, -1.0, 0.7, 0.2, -0.8;
+  const Vector qt = mb::FiveLinkBiped::tree_from_bauer(qb);
+  EXPECT_LT((mb::FiveLinkBiped::bauer_from_tree(qt) - qb).norm(), 1e-14);
+
+  Vector swapped(5);
+  swapped << qb(1), qb(0), qb(3), qb(2), qb(4);
+  const Vector via_bauer = mb::FiveLinkBiped::tree_from_bauer(swapped);
+  const Vector via_tree = mb::FiveLinkBiped::relabel_matrix() * qt + mb::FiveLinkBiped::relabel_offset();
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(std::remainder(via_bauer(i) - via_tree(i), 2 * kPi), 0.0, 1e-13);
+
+  auto mass_b = [&](const Vector& q) {
+    Matrix m(5, 5);
+    tree.mass_matrix(mb::FiveLinkBiped::tree_from_bauer(q), ws, m);
+    return Matrix(h.transpose() * m * h);
+  };
+  Vector qb_shift = qb;
+  qb_shift(4) += 0.9;
+  EXPECT_LT((mass_b(qb) - mass_b(qb_shift)).norm(), 1e-12);
+
+  // θ: the hip → stance-foot direction is −π/2 + θ (angle from +x).
+  const double theta = mb::FiveLinkBiped::bauer_theta_row() * qb;
+  const Vec2 foot_from_hip = -biped.hip(qt, ws);
+  EXPECT_NEAR(std::atan2(foot_from_hip.y(), foot_from_hip.x()), -kPi / 2 + theta, 1e-12);
+
+  // Eqs. (9)-(11): q̃ = H_B q_B with H_B = [I 0; c_θ], M̃ = H_B⁻ᵀ M_B H_B⁻¹, L1 = M̃[4,:] q̃̇.
+  Matrix hb = Matrix::Identity(5, 5);
+  hb.row(4) = mb::FiveLinkBiped::bauer_theta_row();
+  const Matrix hb_inv = hb.inverse();
+  const Matrix m_tilde = hb_inv.transpose() * mass_b(qb) * hb_inv;
+  const Vector qtilde_dot = hb * qbd;
+  const double l1 = m_tilde.row(4) * qtilde_dot;
+  EXPECT_NEAR(tree.angular_momentum(qt, h * qbd, Vec2::Zero(), ws), l1, 1e-10 * std::abs(l1));
+}

@@ -152,6 +152,23 @@ class FiveLinkBiped {
   void check_impact(double t, VecRef q_minus, const ImpactResult& impact, const ContactLimits& limits,
                     PlanarTreeWorkspace& ws, std::vector<ContactViolation>& out) const;
 
+  /// Bauer2016's coordinates q_B = [q1, q2, q3, q4, q5] = [stance hip, swing hip, stance knee,
+  /// swing knee, trunk orientation] (eq. (3); q_J = q_B[0:4], q_A = q5). Our reading, fixed by
+  /// eq. (8) (θ = q1 + ½q3 + q5 is the hip→foot-1 line for equal thigh and shank) and by eq.
+  /// (17) (R only swaps the legs): all angles counter-clockwise, q5 the trunk from the upward
+  /// vertical, q1/q2 each thigh (hip → knee) from the downward extension of the trunk, q3/q4
+  /// each shank from its thigh; q_B = 0 is upright standing. Then q_tree = H q_B + o with
+  ///   q0 = π/2 + q1 + q3 + q5, q1' = −q3, q2' = −q1, q3' = q2 − q1 − π, q4' = q4.
+  /// Since the map is affine, M_B = Hᵀ M H, c_B = Hᵀ c, G_B = Hᵀ G exactly.
+  [[nodiscard]] static Eigen::Matrix<double, 5, 5> bauer_to_tree_matrix();
+  [[nodiscard]] static Eigen::Matrix<double, 5, 1> bauer_to_tree_offset();
+  /// q_tree from q_B (angles; for velocities use `bauer_to_tree_matrix()` alone).
+  [[nodiscard]] static Eigen::Matrix<double, 5, 1> tree_from_bauer(VecRef q_bauer);
+  /// q_B from q_tree (inverse map).
+  [[nodiscard]] static Eigen::Matrix<double, 5, 1> bauer_from_tree(VecRef q_tree);
+  /// Bauer2016 eq. (8): θ = c_θ q_B with c_θ = (1, 0, ½, 0, 1).
+  [[nodiscard]] static Eigen::Matrix<double, 1, 5> bauer_theta_row();
+
   [[nodiscard]] ImpactWorkspace make_impact_workspace() const;
   [[nodiscard]] static ImpactResult make_impact_result();
 
