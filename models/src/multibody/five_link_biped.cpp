@@ -211,6 +211,9 @@ ImpactWorkspace FiveLinkBiped::make_impact_workspace() const {
   ws.qa = Vector::Zero(7);
   ws.qa_dot = Vector::Zero(7);
   ws.lu = Eigen::PartialPivLU<Matrix>(9);
+  ws.dm = Matrix::Zero(7, 7);
+  ws.djac = Matrix::Zero(2, 7);
+  ws.ds = Matrix::Zero(9, 10);
   return ws;
 }
 
@@ -257,6 +260,44 @@ void FiveLinkBiped::impact(VecRef q_minus, VecRef qd_minus, ImpactWorkspace& ws,
   out.q_plus.noalias() = r * q_minus;
   out.q_plus += relabel_offset();
   out.qd_plus.noalias() = r * out.qa_dot_plus.tail(5);
+}
+
+}  // namespace stride::models::multibody
+
+namespace stride::models::multibody {
+
+void FiveLinkBiped::impact_jacobian(VecRef q_minus, VecRef qd_minus, ImpactWorkspace& ws, ImpactResult& out,
+                                    MatOut jacobian) const {
+  if (jacobian.rows() != 10 || jacobian.cols() != 10)
+    throw std::invalid_argument("FiveLinkBiped::impact_jacobian: expected a 10x10 Jacobian, got " +
+                                std::to_string(jacobian.rows()) + "x" + std::to_string(jacobian.cols()));
+  if (ws.ds.rows() != 9 || ws.ds.cols() != 10)
+    throw std::invalid_argument(
+        "FiveLinkBiped::impact_jacobian: workspace not made by make_impact_workspace()");
+  impact(q_minus, qd_minus, ws, out);  // leaves K factorized in ws.lu and ws.qa, ws.qa_dot set
+  const Eigen::Vector2d foot(params_.shank_length, 0.0);
+  // ∂s/∂q_j = K⁻¹ [∂M_a (q̇_a⁻ − q̇_a⁺) + ∂J2ᵀ F̂2; −∂J2 q̇_a⁺] (q_j is q_a index 2 + j).
+  for (int j = 0; j < 5; ++j) {
+    augmented_.mass_matrix_derivative(ws.qa, 2 + j, ws.tree, ws.dm);
+    augmented_.point_jacobian_derivative(ws.qa, kSwingShank, foot, 2 + j, ws.tree, ws.djac);
+    ws.qa_dot -= out.qa_dot_plus;  // q̇_a⁻ − q̇_a⁺ (restored below)
+    ws.rhs.head(7).noalias() = ws.dm * ws.qa_dot;
+    ws.qa_dot += out.qa_dot_plus;
+    ws.rhs.head(7).noalias() += ws.djac.transpose() * out.impulse;
+    ws.rhs.tail(2).noalias() = -ws.djac * out.qa_dot_plus;
+    ws.ds.col(j) = ws.lu.solve(ws.rhs);
+  }
+  // ∂s/∂q̇_j = K⁻¹ [M_a e_{2+j}; 0].
+  for (int j = 0; j < 5; ++j) {
+    ws.rhs.head(7) = ws.kkt.block(0, 2 + j, 7, 1);
+    ws.rhs.tail(2).setZero();
+    ws.ds.col(5 + j) = ws.lu.solve(ws.rhs);
+  }
+  // Eq. (17): q⁺ = R q⁻ + o, q̇⁺ = R q̇_a⁺[angles].
+  const Eigen::Matrix<double, 5, 5> r = relabel_matrix();
+  jacobian.setZero();
+  jacobian.topLeftCorner(5, 5) = r;
+  jacobian.bottomRows(5).noalias() = r * ws.ds.block(2, 0, 5, 10);
 }
 
 }  // namespace stride::models::multibody

@@ -182,6 +182,35 @@ void PlanarTree::mass_matrix(VecRef q, PlanarTreeWorkspace& ws, MatOut m) const 
   from_abs_matrix(ws, m, ma);
 }
 
+void PlanarTree::mass_matrix_derivative(VecRef q, int j, PlanarTreeWorkspace& ws, MatOut dm) const {
+  if (j < 0 || j >= nq_)
+    throw std::invalid_argument("PlanarTree: coordinate index out of range: expected 0.." +
+                                std::to_string(nq_ - 1) + ", got " + std::to_string(j));
+  prepare(q, ws);
+  Matrix& d = ws.c_abs;
+  d.setZero();
+  if (j >= nb_) {
+    const int col = j - nb_;
+    // φ_i depends on q_j for every body i below joint j (T(i, col) = 1); ∂M_φ/∂φ_i has entries
+    // only in row and column i: ∂M_il/∂φ_i = −g_il, and ∂M_pi/∂φ_i = −R(φ_i) s_i.
+    for (int i = 0; i < n_; ++i) {
+      if (t_(i, col) == 0.0) continue;
+      for (int l = 0; l < n_; ++l) {
+        if (l == i) continue;
+        const double v = -g_entry(i, l, ws);
+        d(nb_ + i, nb_ + l) += v;
+        d(nb_ + l, nb_ + i) += v;
+      }
+      if (nb_ == 2) {
+        const Vec2 hp = -rotate(std::cos(ws.phi(i)), std::sin(ws.phi(i)), s_.col(i));
+        d.block(0, 2 + i, 2, 1) += hp;
+        d.block(2 + i, 0, 1, 2) += hp.transpose();
+      }
+    }
+  }
+  from_abs_matrix(ws, dm, d);
+}
+
 void PlanarTree::coriolis_matrix(VecRef q, VecRef qd, PlanarTreeWorkspace& ws, MatOut c) const {
   prepare(q, ws);
   to_abs_velocity(qd, ws);
@@ -263,6 +292,29 @@ void PlanarTree::point_jacobian(VecRef q, int body, const Eigen::Vector2d& local
   const Vec2 base = prepare(q, ws);
   point_abs(body, local, base, ws);
   jac.noalias() = ws.jac_abs * t_full_;
+}
+
+void PlanarTree::point_jacobian_derivative(VecRef q, int body, const Eigen::Vector2d& local, int j,
+                                           PlanarTreeWorkspace& ws, PointJacobianOut djac) const {
+  check_body(body);
+  if (j < 0 || j >= nq_)
+    throw std::invalid_argument("PlanarTree: coordinate index out of range: expected 0.." +
+                                std::to_string(nq_ - 1) + ", got " + std::to_string(j));
+  if (djac.rows() != 2 || djac.cols() != nq_)
+    throw std::invalid_argument("PlanarTree: Jacobian has wrong size: expected 2x" + std::to_string(nq_) +
+                                ", got " + std::to_string(djac.rows()) + "x" + std::to_string(djac.cols()));
+  prepare(q, ws);
+  ws.jac_abs.setZero();
+  if (j >= nb_) {
+    // Column k of the absolute Jacobian is R(φ_k) J d_k; only its own angle moves it:
+    // ∂/∂φ_k = −R(φ_k) d_k.
+    for (int k : path_[static_cast<std::size_t>(body)]) {
+      if (t_(k, j - nb_) == 0.0) continue;
+      const Vec2 d = k == body ? local : Vec2(bodies_[static_cast<std::size_t>(k)].length, 0.0);
+      ws.jac_abs.col(nb_ + k) = -rotate(std::cos(ws.phi(k)), std::sin(ws.phi(k)), d);
+    }
+  }
+  djac.noalias() = ws.jac_abs * t_full_;
 }
 
 Eigen::Vector2d PlanarTree::point_velocity(VecRef q, VecRef qd, int body, const Eigen::Vector2d& local,

@@ -317,3 +317,29 @@ TEST(PlanarFiveLinkBiped, BauerCoordinates) {
   const double l1 = m_tilde.row(4) * qtilde_dot;
   EXPECT_NEAR(tree.angular_momentum(qt, h * qbd, Vec2::Zero(), ws), l1, 1e-10 * std::abs(l1));
 }
+
+// The exact reset Jacobian ∂x⁺/∂x⁻ of the impact against central differences of the map.
+TEST_P(PlanarFiveLinkBipedRobots, ImpactJacobianMatchesFiniteDifferences) {
+  const mb::FiveLinkBipedParams params =
+      GetParam() ? mb::FiveLinkBipedParams::rabbit() : mb::FiveLinkBipedParams{};
+  mb::FiveLinkBiped biped(params);
+  auto iws = biped.make_impact_workspace();
+  auto result = mb::FiveLinkBiped::make_impact_result();
+  Vector x(10);
+  x << double_support_configuration(), pre_impact_velocity();
+  Matrix jac(10, 10);
+  biped.impact_jacobian(x.head(5), x.tail(5), iws, result, jac);
+  auto reset = [&](const Vector& xx) {
+    biped.impact(xx.head(5), xx.tail(5), iws, result);
+    Vector out(10);
+    out << result.q_plus, result.qd_plus;
+    return out;
+  };
+  Matrix fd(10, 10);
+  for (int j = 0; j < 10; ++j) {
+    Vector e = Vector::Zero(10);
+    e(j) = 1e-6;
+    fd.col(j) = (reset(x + e) - reset(x - e)) / 2e-6;
+  }
+  EXPECT_LT((jac - fd).norm(), 1e-6 * fd.norm());
+}

@@ -71,6 +71,8 @@ TEST(PlanarNoAllocation, TreeEvaluations) {
     sink += tree.potential_energy(q, ws);
     tree.angular_momentum_row(q, Eigen::Vector2d(0.1, 0.0), ws, row);
     sink += tree.angular_momentum(q, qd, Eigen::Vector2d(0.1, 0.0), ws);
+    tree.mass_matrix_derivative(q, n - 2, ws, cm);
+    tree.point_jacobian_derivative(q, 4, Eigen::Vector2d(0.2, 0.1), n - 3, ws, jac);
     const long allocations = stop_counting();
     EXPECT_EQ(allocations, 0) << "base " << static_cast<int>(base);
     EXPECT_TRUE(std::isfinite(sink + m.sum() + c.sum() + cm.sum() + g.sum() + jac.sum() + row.sum()));
@@ -86,9 +88,11 @@ TEST(PlanarNoAllocation, BipedImpactAndContact) {
   q << std::numbers::pi / 2 - 0.25, 0.0, 0.35, -std::numbers::pi + 0.5, 0.0;
   qd << -1.1, 0.3, 0.4, 1.2, -0.5;
   qdd << 0.7, -2.0, 1.5, 3.0, -4.0;
+  mb::Matrix reset_jacobian(10, 10);
   start_counting();
   biped.impact(q, qd, iws, result);
   const Eigen::Vector2d f = biped.stance_force(q, qd, qdd, wa);
+  biped.impact_jacobian(q, qd, iws, result, reset_jacobian);
   const long allocations = stop_counting();
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(result.impulse.y(), 0.0);

@@ -345,3 +345,30 @@ TEST(PlanarTree, PassiveChainConservesEnergy) {
   std::printf("energy drift %.3e J of E0 = %.6f J\n", worst, e0);
   EXPECT_GT(std::abs(x(0) - x0(0)) + std::abs(x(3) - x0(3)), 1e-3);  // it did move
 }
+
+// ∂M/∂q_j and ∂J/∂q_j (analytic) against central differences.
+TEST_P(PlanarTreeBases, ExactDerivativesMatchFiniteDifferences) {
+  mb::PlanarTree tree(branched_bodies(), GetParam());
+  auto ws = tree.make_workspace();
+  const int n = tree.num_q();
+  std::mt19937 rng(21);
+  const Vector q = random_vector(rng, n, 3.0);
+  const Vec2 local(0.31, -0.04);
+  for (int j = 0; j < n; ++j) {
+    Vector e = Vector::Zero(n);
+    e(j) = 1e-6;
+    Matrix dm(n, n);
+    tree.mass_matrix_derivative(q, j, ws, dm);
+    const Matrix fd = (mass(tree, q + e, ws) - mass(tree, q - e, ws)) / 2e-6;
+    EXPECT_LT((dm - fd).norm(), 1e-6 * (1 + fd.norm())) << "j = " << j;
+    for (int body = 0; body < tree.num_bodies(); ++body) {
+      Matrix dj(2, n), jp(2, n), jm(2, n);
+      tree.point_jacobian_derivative(q, body, local, j, ws, dj);
+      tree.point_jacobian(q + e, body, local, ws, jp);
+      tree.point_jacobian(q - e, body, local, ws, jm);
+      EXPECT_LT((dj - (jp - jm) / 2e-6).norm(), 1e-8) << "j = " << j << ", body " << body;
+    }
+  }
+  Matrix dm(n, n);
+  EXPECT_THROW(tree.mass_matrix_derivative(q, n, ws, dm), std::invalid_argument);
+}

@@ -99,6 +99,9 @@ struct ImpactWorkspace {
   Vector qa;                       ///< 7
   Vector qa_dot;                   ///< 7
   Eigen::PartialPivLU<Matrix> lu;  ///< 9 × 9
+  Matrix dm;                       ///< 7 × 7
+  Matrix djac;                     ///< 2 × 7
+  Matrix ds;                       ///< 9 × 10, ∂[q̇_a⁺; F̂2]/∂[q; q̇]
 };
 
 /// Outcome of one impact; sized by `FiveLinkBiped::make_impact_result()`.
@@ -178,6 +181,13 @@ class FiveLinkBiped {
   /// for q̇_a⁺ and F̂2, then relabels the legs (eq. (17)). No allocation.
   /// \throws std::invalid_argument on wrong sizes.
   void impact(VecRef q_minus, VecRef qd_minus, ImpactWorkspace& ws, ImpactResult& out) const;
+
+  /// The impact as a reset on x = [q; q̇] (10 states) with its exact Jacobian ∂x⁺/∂x⁻
+  /// (10 × 10, for saltation matrices): differentiates the linear system of eq. (16),
+  /// K(q) s = b(q, q̇), as ∂s = K⁻¹(∂b − ∂K s) with ∂M_a/∂q and ∂J2/∂q analytic; then eq. (17).
+  /// Fills `out` as `impact` does. \throws std::invalid_argument on wrong sizes.
+  void impact_jacobian(VecRef q_minus, VecRef qd_minus, ImpactWorkspace& ws, ImpactResult& out,
+                       MatOut jacobian) const;
 
  private:
   FiveLinkBipedParams params_;

@@ -113,6 +113,8 @@ class PlanarTree {
   /// Coriolis matrix from the Christoffel symbols of the first kind,
   /// C_kj = Σ_i ½(∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k) q̇_i, so that Ṁ − 2C is skew.
   void coriolis_matrix(VecRef q, VecRef qd, PlanarTreeWorkspace& ws, MatOut c) const;
+  /// Exact partial derivative ∂M/∂q_j (nq × nq), from ∂M_φ[k,l]/∂φ_l = g_kl (header comment).
+  void mass_matrix_derivative(VecRef q, int j, PlanarTreeWorkspace& ws, MatOut dm) const;
   /// Gravity vector G(q) = ∂V/∂q [N m or N].
   void gravity(VecRef q, PlanarTreeWorkspace& ws, VecOut g) const;
 
@@ -123,6 +125,9 @@ class PlanarTree {
   /// Jacobian ∂r/∂q of that point (2 × nq).
   void point_jacobian(VecRef q, int body, const Eigen::Vector2d& local, PlanarTreeWorkspace& ws,
                       PointJacobianOut jac) const;
+  /// Exact partial derivative ∂J/∂q_j of that point's Jacobian (2 × nq).
+  void point_jacobian_derivative(VecRef q, int body, const Eigen::Vector2d& local, int j,
+                                 PlanarTreeWorkspace& ws, PointJacobianOut djac) const;
   /// Velocity ṙ = J(q) q̇ of that point [m/s].
   [[nodiscard]] Eigen::Vector2d point_velocity(VecRef q, VecRef qd, int body, const Eigen::Vector2d& local,
                                                PlanarTreeWorkspace& ws) const;
