@@ -301,3 +301,58 @@ void FiveLinkBiped::impact_jacobian(VecRef q_minus, VecRef qd_minus, ImpactWorks
 }
 
 }  // namespace stride::models::multibody
+
+namespace stride::models::multibody {
+
+hybrid::Guard make_impact_guard(std::shared_ptr<const FiveLinkBiped> biped, std::string target_mode) {
+  if (!biped) throw std::invalid_argument("make_impact_guard: biped is null");
+  // Scratch per thread; every FiveLinkBiped has the same sizes, so one set serves all.
+  struct Scratch {
+    PlanarTreeWorkspace tree;
+    ImpactWorkspace impact;
+    ImpactResult result;
+    Matrix jac;
+  };
+  auto scratch = [](const FiveLinkBiped& b) -> Scratch& {
+    thread_local Scratch s{b.stance().make_workspace(), b.make_impact_workspace(),
+                           FiveLinkBiped::make_impact_result(), Matrix::Zero(2, 5)};
+    return s;
+  };
+  auto check = [](hybrid::VecRef x) {
+    if (x.size() != 10)
+      throw std::invalid_argument("impact guard: expected a state of size 10, got " +
+                                  std::to_string(x.size()));
+  };
+  hybrid::Guard guard;
+  guard.name = "impact";
+  guard.direction = hybrid::Crossing::kFalling;
+  guard.target_mode = std::move(target_mode);
+  guard.function = [biped, scratch, check](double, hybrid::VecRef x) {
+    check(x);
+    return biped->swing_foot(x.head(5), scratch(*biped).tree).y();
+  };
+  guard.gradient = [biped, scratch, check](double, hybrid::VecRef x, hybrid::VecOut grad) {
+    check(x);
+    Scratch& s = scratch(*biped);
+    biped->stance().point_jacobian(x.head(5), kSwingShank, Eigen::Vector2d(biped->params().shank_length, 0.0),
+                                   s.tree, s.jac);
+    grad.setZero();
+    grad.head(5) = s.jac.row(1).transpose();
+  };
+  guard.reset = [biped, scratch, check](double, hybrid::VecRef x) {
+    check(x);
+    Scratch& s = scratch(*biped);
+    biped->impact(x.head(5), x.tail(5), s.impact, s.result);
+    hybrid::Vector out(10);
+    out << s.result.q_plus, s.result.qd_plus;
+    return out;
+  };
+  guard.reset_jacobian = [biped, scratch, check](double, hybrid::VecRef x, hybrid::MatOut jac) {
+    check(x);
+    Scratch& s = scratch(*biped);
+    biped->impact_jacobian(x.head(5), x.tail(5), s.impact, s.result, jac);
+  };
+  return guard;
+}
+
+}  // namespace stride::models::multibody

@@ -7,10 +7,13 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "stride/hybrid/simulator.hpp"
 
 namespace mb = stride::models::multibody;
 using mb::Matrix;
@@ -342,4 +345,53 @@ TEST_P(PlanarFiveLinkBipedRobots, ImpactJacobianMatchesFiniteDifferences) {
     fd.col(j) = (reset(x + e) - reset(x - e)) / 2e-6;
   }
   EXPECT_LT((jac - fd).norm(), 1e-6 * fd.norm());
+}
+
+// The impact guard in a Stride HybridSystem: a passive biped (no torques) whose swing foot falls
+// onto the ground fires "impact" (terminal here) at r2y = 0; the reset equals
+// FiveLinkBiped::impact at the event state. The gradient matches finite differences of g.
+TEST(PlanarFiveLinkBiped, ImpactGuardInHybridSystem) {
+  auto biped = std::make_shared<const mb::FiveLinkBiped>();
+  mb::Vector x0(10);
+  // Swing foot slightly above the ground ahead of the hip, everything falling forward.
+  x0 << kPi / 2 - 0.25, 0.0, 0.35, -kPi + 0.55, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0;
+  auto guard = mb::make_impact_guard(biped, "stance");
+  ASSERT_GT(guard.function(0.0, x0), 0.0);
+  mb::Vector grad(10);
+  guard.gradient(0.0, x0, grad);
+  for (int j = 0; j < 10; ++j) {
+    mb::Vector e = mb::Vector::Zero(10);
+    e(j) = 1e-6;
+    EXPECT_NEAR(grad(j), (guard.function(0.0, x0 + e) - guard.function(0.0, x0 - e)) / 2e-6, 1e-8);
+  }
+  guard.terminal = true;
+  stride::hybrid::Mode mode;
+  mode.name = "stance";
+  mode.dimension = 10;
+  mode.flow.rhs = [biped](double, stride::hybrid::VecRef x, stride::hybrid::VecOut dx) {
+    thread_local auto ws = biped->stance().make_workspace();
+    Eigen::Matrix<double, 5, 5> m;
+    Eigen::Matrix<double, 5, 1> c, g;
+    biped->stance().mass_matrix(x.head(5), ws, m);
+    biped->stance().coriolis(x.head(5), x.tail(5), ws, c);
+    biped->stance().gravity(x.head(5), ws, g);
+    dx.head(5) = x.tail(5);
+    dx.tail(5) = m.ldlt().solve(-(c + g));
+  };
+  mode.guards.push_back(guard);
+  stride::hybrid::SimulatorOptions options;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  stride::hybrid::Simulator sim(stride::hybrid::HybridSystem({mode}), options);
+  const auto run = sim.run(0, 0.0, x0, 2.0);
+  ASSERT_EQ(run.status.reason, stride::hybrid::StopReason::kTerminalEvent) << run.status.message;
+  ASSERT_FALSE(run.trajectory.events.empty());
+  const auto& ev = run.trajectory.events.front();
+  auto iws = biped->make_impact_workspace();
+  auto result = mb::FiveLinkBiped::make_impact_result();
+  biped->impact(ev.state_before.head(5), ev.state_before.tail(5), iws, result);
+  EXPECT_LT((run.final_state.head(5) - result.q_plus).norm(), 1e-12);
+  EXPECT_LT((run.final_state.tail(5) - result.qd_plus).norm(), 1e-12);
+  auto ws = biped->stance().make_workspace();
+  EXPECT_NEAR(biped->swing_foot(ev.state_before.head(5), ws).y(), 0.0, 1e-8);
 }

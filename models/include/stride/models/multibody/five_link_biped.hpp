@@ -24,9 +24,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "stride/hybrid/guard.hpp"
 #include "stride/models/multibody/planar_tree.hpp"
 
 namespace stride::models::multibody {
@@ -194,5 +196,13 @@ class FiveLinkBiped {
   PlanarTree stance_;
   PlanarTree augmented_;
 };
+
+/// The impact as a Stride guard on the 10-state x = [q; q̇] of a stance mode: g(x) = swing-foot
+/// height r2y (Bauer2016 eq. (21)), falling crossing, with its exact gradient (∂r2y/∂q, 0), the
+/// reset x⁺ = [q⁺; q̇⁺] of `FiveLinkBiped::impact` and the reset's exact Jacobian. The callbacks
+/// use thread-local scratch, so the guard may be shared by simulators on many threads. The
+/// condition "swing foot ahead of the hip" is not part of g; a caller that needs it (scuffing
+/// the ground mid-swing) adds it, e.g. as a second guard or by a phase-variable guard (eq. (20)).
+hybrid::Guard make_impact_guard(std::shared_ptr<const FiveLinkBiped> biped, std::string target_mode);
 
 }  // namespace stride::models::multibody
