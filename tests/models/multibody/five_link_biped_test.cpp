@@ -395,3 +395,39 @@ TEST(PlanarFiveLinkBiped, ImpactGuardInHybridSystem) {
   auto ws = biped->stance().make_workspace();
   EXPECT_NEAR(biped->swing_foot(ev.state_before.head(5), ws).y(), 0.0, 1e-8);
 }
+
+// Energy identity for both robots: the passive pinned biped (no torques, no ground) conserves
+// T + V over 1 s of free motion, to 1e-9 relative (CVODE Adams, tolerances 1e-13).
+TEST_P(PlanarFiveLinkBipedRobots, PassiveBipedConservesEnergy) {
+  auto biped = std::make_shared<const mb::FiveLinkBiped>(GetParam() ? mb::FiveLinkBipedParams::rabbit()
+                                                                    : mb::FiveLinkBipedParams{});
+  stride::hybrid::Mode mode;
+  mode.name = "free";
+  mode.dimension = 10;
+  mode.flow.rhs = [biped](double, stride::hybrid::VecRef x, stride::hybrid::VecOut dx) {
+    thread_local auto ws = biped->stance().make_workspace();
+    Eigen::Matrix<double, 5, 5> m;
+    Eigen::Matrix<double, 5, 1> c, g;
+    biped->stance().mass_matrix(x.head(5), ws, m);
+    biped->stance().coriolis(x.head(5), x.tail(5), ws, c);
+    biped->stance().gravity(x.head(5), ws, g);
+    dx.head(5) = x.tail(5);
+    dx.tail(5) = m.ldlt().solve(-(c + g));
+  };
+  stride::hybrid::SimulatorOptions options;
+  options.cvode_method = stride::hybrid::CvodeMethod::kAdams;
+  options.rtol = 1e-13;
+  options.atol = 1e-13;
+  options.record_dense_output = false;
+  stride::hybrid::Simulator sim(stride::hybrid::HybridSystem({mode}), options);
+  mb::Vector x0(10);
+  x0 << double_support_configuration(), pre_impact_velocity();
+  auto ws = biped->stance().make_workspace();
+  auto energy = [&](const mb::Vector& x) {
+    return biped->stance().kinetic_energy(x.head(5), x.tail(5), ws) +
+           biped->stance().potential_energy(x.head(5), ws);
+  };
+  const auto run = sim.run(0, 0.0, x0, 1.0);
+  ASSERT_TRUE(run.status.ok()) << run.status.message;
+  EXPECT_NEAR(energy(run.final_state), energy(x0), 1e-9 * std::abs(energy(x0)));
+}
