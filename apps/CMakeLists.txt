@@ -9,6 +9,7 @@ add_executable(stride_cli
   claims.cpp
   json.cpp
   output.cpp
+  python_script.cpp
   report.cpp
   run.cpp
   mpi_basin.cpp

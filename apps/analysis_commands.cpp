@@ -1,9 +1,5 @@
 #include "analysis_commands.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -20,10 +16,9 @@
 #include "json.hpp"
 #include "mpi_basin.hpp"
 #include "output.hpp"
+#include "python_script.hpp"
 #include "report.hpp"
 #include "stride/analysis/continuation.hpp"
-
-extern char** environ;  // NOLINT: POSIX, passed on to the figure script
 
 namespace stride::cli {
 namespace {
@@ -312,41 +307,6 @@ int orbit_command(const std::vector<std::string>& args, bool floquet) {
   return kExitOk;
 }
 
-std::filesystem::path python_interpreter() {
-  if (const char* env = std::getenv("STRIDE_PYTHON"); env && *env) return env;
-  return "/usr/bin/python3";
-}
-
-/// Runs `python script args...` (its stdout to our stderr). Returns "" on success, else why not.
-std::string run_script(const std::filesystem::path& python, const std::filesystem::path& script,
-                       const std::vector<std::string>& script_args) {
-  if (::access(python.c_str(), X_OK) != 0) return "Python interpreter " + python.string() + " not found";
-  if (!std::filesystem::is_regular_file(script)) return "figure script " + script.string() + " not found";
-  std::vector<std::string> all{python.string(), script.string()};
-  all.insert(all.end(), script_args.begin(), script_args.end());
-  std::vector<char*> argv;
-  for (std::string& s : all) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
-  pid_t pid = 0;
-  std::cout.flush();
-  std::cerr.flush();
-  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return "cannot start " + python.string() + ": " + std::strerror(rc);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return std::string("waiting for the figure script failed: ") + std::strerror(errno);
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
-    return "numpy/matplotlib are not available to " + python.string();
-  if (WIFEXITED(status)) return "plot_basin.py failed with exit code " + std::to_string(WEXITSTATUS(status));
-  return "plot_basin.py was killed by a signal";
-}
-
 std::string checkpoint_tag(const Scenario& s) {
   std::ostringstream tag;
   tag << "model=" << s.model;
@@ -522,8 +482,9 @@ std::string write_basin_files(const BasinJob& job, const analysis::PeriodicOrbit
   }
   std::error_code ec;
   std::filesystem::remove(png, ec);
-  return run_script(python.empty() ? python_interpreter() : python, data_dir() / "scripts" / "plot_basin.py",
-                    {csv.string(), json_path.string(), png.string()});
+  return run_python_script(python.empty() ? python_interpreter() : python,
+                           data_dir() / "scripts" / "plot_basin.py",
+                           {csv.string(), json_path.string(), png.string()});
 }
 
 int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,

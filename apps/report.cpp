@@ -1,9 +1,5 @@
 #include "report.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -21,17 +17,15 @@
 #include "error.hpp"
 #include "json.hpp"
 #include "output.hpp"
+#include "python_script.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
 #include "stability.hpp"
-
-extern char** environ;  // NOLINT: POSIX, passed on to the figure script
 
 namespace stride::cli {
 namespace {
 
 /// Exit code of render_report.py when numpy or matplotlib cannot be imported.
-constexpr int kScriptMissingModules = 3;
 
 /// A scenario file of the report: either it loaded and ran, or it has a load error.
 struct Entry {
@@ -103,48 +97,12 @@ void write_manifest(const std::vector<Entry>& entries, const std::filesystem::pa
   if (!out) throw RuntimeFailure("error while writing " + path.string());
 }
 
-/// Runs `python script out_dir` with the child's stdout sent to our stderr.
+/// Runs `python script out_dir` (scripts/render_report.py).
 FigureStatus render_figures(const std::filesystem::path& python, const std::filesystem::path& script,
                             const std::filesystem::path& out_dir) {
   FigureStatus status;
-  if (::access(python.c_str(), X_OK) != 0) {
-    status.note = "Python interpreter " + python.string() + " not found";
-    return status;
-  }
-  if (!std::filesystem::is_regular_file(script)) {
-    status.note = "figure script " + script.string() + " not found";
-    return status;
-  }
-  std::string a0 = python.string(), a1 = script.string(), a2 = out_dir.string();
-  std::vector<char*> argv{a0.data(), a1.data(), a2.data(), nullptr};
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
-  pid_t pid = 0;
-  std::cout.flush();
-  std::cerr.flush();
-  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    status.note = "cannot start " + python.string() + ": " + std::strerror(rc);
-    return status;
-  }
-  int wstatus = 0;
-  while (::waitpid(pid, &wstatus, 0) < 0) {
-    if (errno != EINTR) {
-      status.note = std::string("waiting for the figure script failed: ") + std::strerror(errno);
-      return status;
-    }
-  }
-  if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) {
-    status.rendered = true;
-  } else if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == kScriptMissingModules) {
-    status.note = "numpy/matplotlib are not available to " + python.string();
-  } else if (WIFEXITED(wstatus)) {
-    status.note = "render_report.py failed with exit code " + std::to_string(WEXITSTATUS(wstatus));
-  } else {
-    status.note = "render_report.py was killed by a signal";
-  }
+  status.note = run_python_script(python, script, {out_dir.string()});
+  status.rendered = status.note.empty();
   return status;
 }
 
@@ -463,9 +421,7 @@ int run_report(const ReportOptions& options) {
   const auto files = list_scenarios(options.scenarios_dir.value_or(data / "scenarios"));
   make_output_dir(options.out_dir);
 
-  std::filesystem::path python = "/usr/bin/python3";
-  if (const char* env = std::getenv("STRIDE_PYTHON"); env && *env) python = env;
-  if (options.python) python = *options.python;
+  const std::filesystem::path python = options.python ? *options.python : python_interpreter();
 
   std::vector<Entry> entries;
   std::map<std::string, std::filesystem::path> names;
