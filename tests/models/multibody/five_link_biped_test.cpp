@@ -45,6 +45,21 @@ Vector pre_impact_velocity() {
 // Bauer2016 Table 1: m = 80.0 kg total (48.2 + 2·11.3 + 2·4.56 = 79.92 kg, as rounded in the
 // table); standing on a straight leg, the centre-of-mass heights are the Table 1 distances
 // (hip at ℓ_ls + ℓ_lt = 0.892 m).
+
+/// The unactuated stance dynamics q̈ = M⁻¹(−c − g), state (q, q̇).
+stride::hybrid::RhsFunction passive_stance_flow(std::shared_ptr<const mb::FiveLinkBiped> biped) {
+  return [biped](double, stride::hybrid::VecRef x, stride::hybrid::VecOut dx) {
+    thread_local auto ws = biped->stance().make_workspace();
+    Eigen::Matrix<double, 5, 5> m;
+    Eigen::Matrix<double, 5, 1> c, g;
+    biped->stance().mass_matrix(x.head(5), ws, m);
+    biped->stance().coriolis(x.head(5), x.tail(5), ws, c);
+    biped->stance().gravity(x.head(5), ws, g);
+    dx.head(5) = x.tail(5);
+    dx.tail(5) = m.ldlt().solve(-(c + g));
+  };
+}
+
 TEST(PlanarFiveLinkBiped, TableOneGeometry) {
   mb::FiveLinkBiped biped;
   auto ws = biped.stance().make_workspace();
@@ -368,16 +383,7 @@ TEST(PlanarFiveLinkBiped, ImpactGuardInHybridSystem) {
   stride::hybrid::Mode mode;
   mode.name = "stance";
   mode.dimension = 10;
-  mode.flow.rhs = [biped](double, stride::hybrid::VecRef x, stride::hybrid::VecOut dx) {
-    thread_local auto ws = biped->stance().make_workspace();
-    Eigen::Matrix<double, 5, 5> m;
-    Eigen::Matrix<double, 5, 1> c, g;
-    biped->stance().mass_matrix(x.head(5), ws, m);
-    biped->stance().coriolis(x.head(5), x.tail(5), ws, c);
-    biped->stance().gravity(x.head(5), ws, g);
-    dx.head(5) = x.tail(5);
-    dx.tail(5) = m.ldlt().solve(-(c + g));
-  };
+  mode.flow.rhs = passive_stance_flow(biped);
   mode.guards.push_back(guard);
   stride::hybrid::SimulatorOptions options;
   options.rtol = 1e-10;
@@ -404,16 +410,7 @@ TEST_P(PlanarFiveLinkBipedRobots, PassiveBipedConservesEnergy) {
   stride::hybrid::Mode mode;
   mode.name = "free";
   mode.dimension = 10;
-  mode.flow.rhs = [biped](double, stride::hybrid::VecRef x, stride::hybrid::VecOut dx) {
-    thread_local auto ws = biped->stance().make_workspace();
-    Eigen::Matrix<double, 5, 5> m;
-    Eigen::Matrix<double, 5, 1> c, g;
-    biped->stance().mass_matrix(x.head(5), ws, m);
-    biped->stance().coriolis(x.head(5), x.tail(5), ws, c);
-    biped->stance().gravity(x.head(5), ws, g);
-    dx.head(5) = x.tail(5);
-    dx.tail(5) = m.ldlt().solve(-(c + g));
-  };
+  mode.flow.rhs = passive_stance_flow(biped);
   stride::hybrid::SimulatorOptions options;
   options.cvode_method = stride::hybrid::CvodeMethod::kAdams;
   options.rtol = 1e-13;
