@@ -1,8 +1,10 @@
 #include "stride/models/control/bezier_curve.hpp"
 
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace stride::models::control {
 
@@ -16,6 +18,65 @@ BezierCurve::BezierCurve(Eigen::MatrixXd coefficients) : coefficients_(std::move
   }
   if (!coefficients_.allFinite()) {
     throw std::invalid_argument("BezierCurve: coefficients must be finite");
+  }
+  const int m = degree();
+  first_ = derivative_coefficients();
+  if (m >= 2) {
+    const Eigen::MatrixXd& a = coefficients_;
+    second_ = static_cast<double>(m) * static_cast<double>(m - 1) *
+              (a.rightCols(m - 1) - 2.0 * a.middleCols(1, m - 1) + a.leftCols(m - 1));
+  } else {
+    second_ = Eigen::MatrixXd::Zero(dimension(), 1);
+  }
+}
+
+namespace {
+
+// Bernstein basis of `degree` at s into b[0..degree] (same recursion as bernstein_basis).
+void fill_basis(int degree, double s, double* b) {
+  b[0] = 1.0;
+  const double t = 1.0 - s;
+  for (int k = 1; k <= degree; ++k) {
+    b[k] = s * b[k - 1];
+    for (int j = k - 1; j >= 1; --j) b[j] = t * b[j] + s * b[j - 1];
+    b[0] = t * b[0];
+  }
+}
+
+// out = Σ_j points.col(j) b[j].
+void combine(const Eigen::MatrixXd& points, const double* b, Eigen::Ref<Eigen::VectorXd> out) {
+  out.setZero();
+  for (Eigen::Index j = 0; j < points.cols(); ++j) out += points.col(j) * b[j];
+}
+
+}  // namespace
+
+void BezierCurve::evaluate(double s, Eigen::Ref<Eigen::VectorXd> value, Eigen::Ref<Eigen::VectorXd> first,
+                           Eigen::Ref<Eigen::VectorXd> second) const {
+  const Eigen::Index n = dimension();
+  if (value.size() != n || first.size() != n || second.size() != n) {
+    throw std::invalid_argument("BezierCurve::evaluate: expected outputs of size " + std::to_string(n) +
+                                ", got " + std::to_string(value.size()) + ", " +
+                                std::to_string(first.size()) + ", " + std::to_string(second.size()));
+  }
+  const int m = degree();
+  constexpr int kStackDegree = 32;
+  std::array<double, kStackDegree + 1> stack{};
+  std::vector<double> heap;
+  double* b = stack.data();
+  if (m > kStackDegree) {
+    heap.resize(static_cast<std::size_t>(m) + 1);
+    b = heap.data();
+  }
+  fill_basis(m, s, b);
+  combine(coefficients_, b, value);
+  fill_basis(m - 1, s, b);
+  combine(first_, b, first);
+  if (m >= 2) {
+    fill_basis(m - 2, s, b);
+    combine(second_, b, second);
+  } else {
+    second.setZero();
   }
 }
 

@@ -101,7 +101,10 @@ Eigen::Matrix<double, 5, 5> FiveLinkBiped::relabel_matrix() {
 
 Eigen::Matrix<double, 5, 1> FiveLinkBiped::relabel_offset() {
   Eigen::Matrix<double, 5, 1> o;
-  o << std::numbers::pi, 0, -std::numbers::pi, 0, 0;
+  // −2π rather than 0 on q3 (swing thigh): the same configuration, and the one for which the swap is the
+  // permutation R of Bauer2016 eq. (17) in Bauer coordinates (no 2π jump in the swing hip angle,
+  // which a controller on q_J would see as an error of 2π).
+  o << std::numbers::pi, 0, -std::numbers::pi, -2.0 * std::numbers::pi, 0;
   return o;
 }
 

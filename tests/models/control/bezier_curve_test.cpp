@@ -116,5 +116,25 @@ TEST(BezierCurve, RejectsInvalidCoefficients) {
   EXPECT_THROW(BezierCurve::bernstein_basis(-1, 0.5), std::invalid_argument);
 }
 
+// The non-allocating evaluate() agrees with value/derivative/second_derivative (the same
+// polynomial by another code path), also above the stack-buffer degree, and checks sizes.
+TEST(BezierCurve, EvaluateMatchesSeparateCalls) {
+  for (int degree : {1, 2, 5, 40}) {
+    Eigen::MatrixXd a(3, degree + 1);
+    for (int j = 0; j <= degree; ++j) a.col(j) << std::sin(0.3 * j), std::cos(0.7 * j), 0.1 * j * j;
+    const BezierCurve curve(a);
+    Eigen::VectorXd v(3), d1(3), d2(3);
+    for (double s : {-0.2, 0.0, 0.37, 1.0, 1.1}) {
+      curve.evaluate(s, v, d1, d2);
+      EXPECT_LT((v - curve.value(s)).norm(), 1e-12) << degree;
+      EXPECT_LT((d1 - curve.derivative(s)).norm(), 1e-10) << degree;
+      EXPECT_LT((d2 - curve.second_derivative(s)).norm(), 1e-8) << degree;
+    }
+  }
+  const BezierCurve curve(Eigen::MatrixXd::Ones(2, 4));
+  Eigen::VectorXd ok(2), bad(3);
+  EXPECT_THROW(curve.evaluate(0.5, bad, ok, ok), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace stride::models::control

@@ -310,7 +310,8 @@ TEST(PlanarFiveLinkBiped, BauerCoordinates) {
   swapped << qb(1), qb(0), qb(3), qb(2), qb(4);
   const Vector via_bauer = mb::FiveLinkBiped::tree_from_bauer(swapped);
   const Vector via_tree = mb::FiveLinkBiped::relabel_matrix() * qt + mb::FiveLinkBiped::relabel_offset();
-  for (int i = 0; i < 5; ++i) EXPECT_NEAR(std::remainder(via_bauer(i) - via_tree(i), 2 * kPi), 0.0, 1e-13);
+  // Exactly, not only modulo 2π: a controller on Bauer2016's joint angles sees no jump.
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(via_bauer(i) - via_tree(i), 0.0, 1e-13);
 
   auto mass_b = [&](const Vector& q) {
     Matrix m(5, 5);

@@ -35,6 +35,11 @@ class BezierCurve {
   Eigen::VectorXd derivative(double s) const;
   /// d²b/ds² = M(M−1) Σ_{j=0}^{M−2} (α_{j+2} − 2α_{j+1} + α_j) B_{j,M−2}(s); zero for M = 1.
   Eigen::VectorXd second_derivative(double s) const;
+  /// b(s), db/ds and d²b/ds² at once into caller-sized vectors (n each), without allocating for
+  /// degree ≤ 32 (the hot path of the input-output linearizing controller).
+  /// \throws std::invalid_argument if an output has the wrong size.
+  void evaluate(double s, Eigen::Ref<Eigen::VectorXd> value, Eigen::Ref<Eigen::VectorXd> first,
+                Eigen::Ref<Eigen::VectorXd> second) const;
 
   /// Control points of db/ds as a degree-(M−1) Bézier curve: column j is M(α_{j+1} − α_j).
   Eigen::MatrixXd derivative_coefficients() const;
@@ -49,6 +54,8 @@ class BezierCurve {
 
  private:
   Eigen::MatrixXd coefficients_;
+  Eigen::MatrixXd first_;   // control points of db/ds (n × M)
+  Eigen::MatrixXd second_;  // control points of d²b/ds² (n × (M − 1)); n × 1 zero for M = 1
 };
 
 }  // namespace stride::models::control

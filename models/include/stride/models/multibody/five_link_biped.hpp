@@ -133,8 +133,9 @@ class FiveLinkBiped {
   [[nodiscard]] Eigen::Vector2d hip(VecRef q, PlanarTreeWorkspace& ws) const;
 
   /// Leg swap (Bauer2016 eq. (17)) in these coordinates: q⁺ = R q⁻ + o, q̇⁺ = R q̇⁻. The offset
-  /// o = (π, 0, −π, 0, 0) appears because each leg segment's axis is reversed when the leg
-  /// changes role (stance axes point up, swing axes down).
+  /// o = (π, 0, −π, −2π, 0) appears because each leg segment's axis is reversed when the leg
+  /// changes role (stance axes point up, swing axes down); −2π (≡ 0) makes the swap exactly the
+  /// permutation R of Bauer2016 eq. (17) in Bauer coordinates, with no 2π jump.
   [[nodiscard]] static Eigen::Matrix<double, 5, 5> relabel_matrix();
   [[nodiscard]] static Eigen::Matrix<double, 5, 1> relabel_offset();
 
