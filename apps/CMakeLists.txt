@@ -7,6 +7,7 @@ add_executable(stride_cli
   analysis_commands.cpp
   args.cpp
   claims.cpp
+  hzd_study.cpp
   json.cpp
   output.cpp
   python_script.cpp
@@ -14,7 +15,8 @@ add_executable(stride_cli
   run.cpp
   mpi_basin.cpp
   scenario.cpp
-  stability.cpp)
+  stability.cpp
+  study.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::models Stride::analysis tomlplusplus::tomlplusplus
                                          stride_warnings)

@@ -21,6 +21,7 @@
 #include "run.hpp"
 #include "scenario.hpp"
 #include "stability.hpp"
+#include "study.hpp"
 
 namespace stride::cli {
 namespace {
@@ -32,6 +33,7 @@ struct Entry {
   std::filesystem::path file;
   std::optional<RunRecord> run;
   std::string load_error;
+  std::optional<StudyOutput> study;  ///< the scenario's [study], when it has one
 };
 
 /// What became of the figures.
@@ -381,6 +383,7 @@ void write_report_md(const std::vector<Entry>& entries, const std::vector<ClaimR
     }
     md << "[" << files.events_json.string() << "](" << files.events_json.string() << ")\n\n";
     if (run.stability) write_stability_md(md, s, *run.stability);
+    if (e.study) md << e.study->markdown;
   }
 
   md << "## Figures\n\n";
@@ -486,6 +489,18 @@ int run_report(const ReportOptions& options) {
           std::cerr << "report: basin figure skipped: " << st.basin_figure_note << "\n";
       }
     }
+    if (run.scenario.study) {
+      std::cerr << "report: study '" << run.scenario.study->name << "' of " << run.scenario.name << " ... "
+                << std::flush;
+      entry.study = run_study(StudyContext{run, options.out_dir, python, data / "scripts"});
+      if (!entry.study->error.empty()) {
+        std::cerr << "failed\nstride: error: " << run.scenario.name << ": " << one_line(entry.study->error)
+                  << "\n";
+        run_failed = true;
+      } else {
+        std::cerr << entry.study->summary << "\n";
+      }
+    }
     entries.push_back(std::move(entry));
   }
 
@@ -494,6 +509,7 @@ int run_report(const ReportOptions& options) {
     if (!e.run) continue;
     for (const std::string& id : e.run->scenario.claims)
       claims.push_back(evaluate_claim(*find_claim(id), *e.run));
+    if (e.study) claims.insert(claims.end(), e.study->claims.begin(), e.study->claims.end());
   }
   write_claims_json(claims, options.out_dir / "claims.json");
   write_manifest(entries, options.out_dir / "runs.json");

@@ -13,6 +13,7 @@
 #include "claims.hpp"
 #include "error.hpp"
 #include "json.hpp"
+#include "study.hpp"
 
 namespace stride::cli {
 namespace {
@@ -588,11 +589,11 @@ Scenario load_scenario(const std::filesystem::path& path) {
   for (auto&& [key, node] : doc) {
     const std::string_view k = key.str();
     if (k != "scenario" && k != "parameters" && k != "solver" && k != "output" && k != "report" &&
-        k != "analysis" && k != "basin" && k != "continuation") {
+        k != "analysis" && k != "basin" && k != "continuation" && k != "study") {
       diag.fail(key.source(), "unknown " + std::string(node.is_table() ? "table [" : "top-level key '") +
                                   std::string(k) + (node.is_table() ? "]" : "'") +
                                   " (expected tables [scenario], [parameters], [solver], [output], [report], "
-                                  "[analysis], [basin], [continuation])");
+                                  "[analysis], [basin], [continuation], [study])");
     }
     if (!node.is_table()) {
       diag.fail(key.source(), "'" + std::string(k) + "' must be a table [" + std::string(k) + "], got " +
@@ -711,6 +712,36 @@ Scenario load_scenario(const std::filesystem::path& path) {
                 "[continuation] needs an [analysis] table (the section and the orbit)");
     }
     s.continuation = parse_continuation(continuation_table, s, *info);
+  }
+
+  // [study]
+  const Section study_table(diag, "study", doc.get_as<toml::table>("study"));
+  if (study_table.present()) {
+    StudyConfig study;
+    study.line = study_table.line();
+    const auto name = study_table.string("name");
+    if (!name)
+      diag.fail(study.line, "[study] is missing the required key 'name' (known: " + known_studies() + ")");
+    const StudyInfo* info_study = find_study(*name);
+    if (!info_study)
+      diag.fail(study_table.find("name")->source(),
+                "[study] unknown study '" + one_line(*name) + "' (known: " + known_studies() + ")");
+    if (!info_study->accepts(s.model))
+      diag.fail(study_table.find("name")->source(), "[study] '" + *name + "' does not apply to model '" +
+                                                        s.model + "' (" + info_study->models + ")");
+    study.name = *name;
+    study.options = info_study->defaults;
+    for (auto&& [key, node] : *study_table.table()) {
+      const std::string k(key.str());
+      if (k == "name") continue;
+      if (!study.options.contains(k)) {
+        std::string allowed = "name";
+        for (const auto& [option, value] : info_study->defaults) allowed += ", " + option;
+        diag.fail(key.source(), "unknown key '" + k + "' in [study] (allowed: " + allowed + ")");
+      }
+      study.options[k] = *study_table.number(k);
+    }
+    s.study = std::move(study);
   }
   return s;
 }

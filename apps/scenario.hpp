@@ -45,6 +45,13 @@ struct ContinuationConfig {
   long line = 0;
 };
 
+/// [study]: a paper-specific study of `stride report` (study.hpp), e.g. name = "hzd".
+struct StudyConfig {
+  std::string name;              ///< a known study
+  models::ParameterSet options;  ///< the study's defaults merged with the numeric keys of [study]
+  long line = 0;
+};
+
 /// One parsed, validated and instantiated scenario file: everything needed to run it.
 struct Scenario {
   std::filesystem::path path;  ///< the file as given by the user (used in diagnostics)
@@ -61,6 +68,7 @@ struct Scenario {
   std::optional<AnalysisConfig> analysis;
   std::optional<BasinConfig> basin;
   std::optional<ContinuationConfig> continuation;
+  std::optional<StudyConfig> study;
 };
 
 /// The Poincaré-map settings of `scenario`'s [analysis] with its [solver] options.

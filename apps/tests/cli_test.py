@@ -218,9 +218,11 @@ def report(o, out, env=None):
         check(os.path.isfile(os.path.join(out, f"{name}_trajectory.csv")), f"{name}_trajectory.csv missing")
     check("report: stability analysis of rimless_wheel ... stable orbit" in p.stderr,
           f"no stability progress line: {p.stderr!r}")
-    check("9 claims: 9 reproduced, 0 differs, 0 not-computed" in p.stdout, f"verdict summary {p.stdout!r}")
     with open(os.path.join(out, "claims.json")) as f:
         claims = {c["id"]: c for c in json.load(f)}
+    counts = [sum(c["verdict"] == v for c in claims.values()) for v in ("reproduced", "differs", "not-computed")]
+    check(f"{len(claims)} claims: {counts[0]} reproduced, {counts[1]} differs, {counts[2]} not-computed" in p.stdout,
+          f"verdict summary {p.stdout!r} vs claims.json {counts}")
     md_path = os.path.join(out, "report.md")
     check(os.path.isfile(md_path), "report.md missing")
     with open(md_path) as f:
@@ -236,7 +238,13 @@ def check_report(o):
     stability_claims = {"classic.rimless_wheel.fixed_point", "classic.rimless_wheel.multiplier",
                         "classic.rimless_wheel.multiplier_fd", "classic.rimless_wheel.basin_lo"}
     expected |= stability_claims
-    check(set(claims) == expected, f"claim ids {sorted(claims)}")
+    hzd_claims = {f"hzd.{robot}.{q}" for robot in ("bauer", "rabbit") for q in ("delta0_sq", "l1_star", "basin_rel")}
+    expected |= hzd_claims
+    check(expected <= set(claims), f"claim ids {sorted(claims)}")
+    # These must reproduce (analytic references and the closed-form HZD); other claims may differ
+    # from their papers, which the report explains.
+    for cid in expected:
+        check(claims[cid]["verdict"] == "reproduced", f"{cid}: {claims[cid]['verdict']} ({claims[cid]['note']})")
     for c in claims.values():
         for key in ("id", "description", "paper", "stride", "unit", "tolerance", "verdict", "note"):
             check(key in c, f"{c['id']}: key {key} missing")
@@ -281,7 +289,20 @@ def check_report(o):
         check(f"`{cid}`" in md, f"report.md lacks claim {cid}")
     for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain"):
         check(f"### {name}\n" in md, f"report.md lacks a section for {name}")
-    check("**Claims: 9 reproduced, 0 differs, 0 not-computed.**" in md, "verdict count in report.md")
+    counts = [sum(c["verdict"] == v for c in claims.values()) for v in ("reproduced", "differs", "not-computed")]
+    check(f"**Claims: {counts[0]} reproduced, {counts[1]} differs, {counts[2]} not-computed.**" in md,
+          "verdict count in report.md")
+    # The HZD cross-check sections (apps/hzd_study.cpp) of both robots.
+    for robot in ("bauer", "rabbit"):
+        hzd = md.split(f"#### HZD cross-check: {robot} test gait\n", 1)
+        check(len(hzd) == 2, f"report.md lacks the HZD cross-check of {robot}")
+        for text in ("| Floquet multiplier δ0² (eq. 61) |", "| L1* [kg m²/s] (eq. 60) |", "transverse multipliers",
+                     "along one period of the orbit: none"):
+            check(text in hzd[-1], f"HZD section of {robot} lacks {text!r}")
+        c = claims[f"hzd.{robot}.delta0_sq"]
+        check(c["tolerance"] == 1e-6 and abs(c["stride"] - c["paper"]) <= 1e-6 * c["paper"], f"{robot} δ0²: {c}")
+        c = claims[f"hzd.{robot}.l1_star"]
+        check(c["tolerance"] == 1e-8 and c["paper"] < 0, f"{robot} L1*: {c}")
     stability = md.split("### rimless_wheel\n", 1)[-1]
     check("#### Stability\n" in stability, "report.md lacks the Stability subsection of rimless_wheel")
     for text in ("orbit state: theta = ", "period: ", "residual ‖P(z) − z‖∞ per iteration: ",
@@ -296,7 +317,8 @@ def check_report(o):
     have_mpl = subprocess.run(["/usr/bin/python3", "-c", "import matplotlib, numpy"],
                               capture_output=True).returncode == 0
     if have_mpl:
-        for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "rimless_wheel_basin"):
+        for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "rimless_wheel_basin",
+                     "hzd_bauer_hzd", "hzd_rabbit_hzd"):
             png = os.path.join(out, f"{name}.png")
             with open(png, "rb") as f:
                 check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")

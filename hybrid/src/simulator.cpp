@@ -19,6 +19,20 @@ namespace {
 
 [[noreturn]] void misuse(const std::string& what) { throw std::invalid_argument(what); }
 
+/// Index of the first constraint guard of `mode` that is strictly violated at (t, x) — beyond
+/// `tolerance` on the side its crossing leads to — or −1 (Guard::constraint).
+int violated_constraint(const Mode& mode, double t, const Vector& x, double tolerance) {
+  for (std::size_t i = 0; i < mode.guards.size(); ++i) {
+    const Guard& g = mode.guards[i];
+    if (!g.constraint || g.direction == Crossing::kEither) continue;
+    const double v = g.function(t, x);
+    if ((g.direction == Crossing::kFalling && v < -tolerance) ||
+        (g.direction == Crossing::kRising && v > tolerance))
+      return static_cast<int>(i);
+  }
+  return -1;
+}
+
 }  // namespace
 
 std::string_view to_string(StopReason reason) {
@@ -182,58 +196,71 @@ SimulationResult Simulator::Impl::run(int mode_index, double t0, const Vector& x
       finish(StopReason::kEndTime, t_end, "reached the end time");
       break;
     }
-    if (restart) {
-      Vector dx0(mode.dimension);
-      ++counters.rhs_evaluations;
-      mode.flow.rhs(t, x, dx0);
-      if (!dx0.allFinite()) {
+    // A constraint guard already violated at the start of the segment fires at once.
+    const int violated = restart ? violated_constraint(mode, t, x, options.rearm_tolerance) : -1;
+    double t_event = t;
+    Vector x_minus;
+    std::vector<int> crossing;
+    if (violated >= 0) {
+      traj.segments.push_back(std::move(seg));
+      x_minus = x;
+      crossing = {violated};
+    } else {
+      if (restart) {
+        Vector dx0(mode.dimension);
+        ++counters.rhs_evaluations;
+        mode.flow.rhs(t, x, dx0);
+        if (!dx0.allFinite()) {
+          traj.segments.push_back(std::move(seg));
+          std::ostringstream msg;
+          msg << "flow of mode '" << mode.name << "' returned a non-finite derivative at t = " << t;
+          finish(StopReason::kNonFinite, t, msg.str());
+          break;
+        }
+        monitor.configure(mode, options, &counters);
+        monitor.arm(t, x, dx0);
+        backend->start(m, mode, t, x, t_end, monitor);
+      } else {
+        backend->resume_after_root();
+      }
+
+      detail::StepOutcome out;
+      double t_prev = t;
+      while (true) {
+        out = backend->step();
+        backend->rethrow_pending();
+        if (out.kind != detail::StepOutcome::Kind::kFailure && options.record_dense_output &&
+            out.t > t_prev) {
+          seg.steps.push_back(backend->step_polynomial(t_prev, out.t));
+        }
+        if (out.kind != detail::StepOutcome::Kind::kStep) break;
+        t_prev = out.t;
+      }
+      seg.t_end = out.kind == detail::StepOutcome::Kind::kFailure ? t_prev : out.t;
+      seg.x_end = backend->state();
+      if (out.kind == detail::StepOutcome::Kind::kFailure) {
+        seg.x_end = seg.steps.empty() ? seg.x_begin : seg.sample(seg.t_end);
+        x = seg.x_end;
         traj.segments.push_back(std::move(seg));
-        std::ostringstream msg;
-        msg << "flow of mode '" << mode.name << "' returned a non-finite derivative at t = " << t;
-        finish(StopReason::kNonFinite, t, msg.str());
+        finish(out.reason, t_prev, out.message);
         break;
       }
-      monitor.configure(mode, options, &counters);
-      monitor.arm(t, x, dx0);
-      backend->start(m, mode, t, x, t_end, monitor);
-    } else {
-      backend->resume_after_root();
-    }
-
-    detail::StepOutcome out;
-    double t_prev = t;
-    while (true) {
-      out = backend->step();
-      backend->rethrow_pending();
-      if (out.kind != detail::StepOutcome::Kind::kFailure && options.record_dense_output && out.t > t_prev) {
-        seg.steps.push_back(backend->step_polynomial(t_prev, out.t));
-      }
-      if (out.kind != detail::StepOutcome::Kind::kStep) break;
-      t_prev = out.t;
-    }
-    seg.t_end = out.kind == detail::StepOutcome::Kind::kFailure ? t_prev : out.t;
-    seg.x_end = backend->state();
-    if (out.kind == detail::StepOutcome::Kind::kFailure) {
-      seg.x_end = seg.steps.empty() ? seg.x_begin : seg.sample(seg.t_end);
       x = seg.x_end;
       traj.segments.push_back(std::move(seg));
-      finish(out.reason, t_prev, out.message);
-      break;
-    }
-    x = seg.x_end;
-    traj.segments.push_back(std::move(seg));
-    if (out.kind == detail::StepOutcome::Kind::kStop) {
-      finish(StopReason::kEndTime, t_end, "reached the end time");
-      break;
+      if (out.kind == detail::StepOutcome::Kind::kStop) {
+        finish(StopReason::kEndTime, t_end, "reached the end time");
+        break;
+      }
+      t_event = out.t;
+      x_minus = backend->state();
+      crossing = crossing_set(mode, out.roots, t_event);
     }
 
-    // A guard crossing at out.t.
-    const double t_event = out.t;
-    const Vector x_minus = backend->state();
+    // A guard crossing at t_event (or a constraint violated at the segment's start).
     EventRecord event;
     event.time = t_event;
     event.mode_before = m;
-    event.crossing_guards = crossing_set(mode, out.roots, t_event);
+    event.crossing_guards = crossing;
     event.guard = event.crossing_guards.front();
     const Guard& guard = mode.guards[static_cast<size_t>(event.guard)];
     event.guard_name = guard.name;
@@ -266,7 +293,7 @@ SimulationResult Simulator::Impl::run(int mode_index, double t0, const Vector& x
 
     short_intervals = (t_event - last_event_time < options.zeno_min_interval) ? short_intervals + 1 : 0;
     last_event_time = t_event;
-    unresolved_events = monitor.left_band(event.guard) ? 0 : unresolved_events + 1;
+    unresolved_events = violated >= 0 || monitor.left_band(event.guard) ? 0 : unresolved_events + 1;
     if (!restart) monitor.forget_band(event.guard);
     if (short_intervals >= options.zeno_event_count) {
       std::ostringstream msg;

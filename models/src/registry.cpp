@@ -7,6 +7,7 @@
 #include "stride/models/classic/bouncing_ball.hpp"
 #include "stride/models/classic/impact_chain.hpp"
 #include "stride/models/classic/rimless_wheel.hpp"
+#include "stride/models/hzd/walker_model.hpp"
 
 namespace stride::models {
 namespace {
@@ -137,7 +138,8 @@ ModelInfo rimless_wheel_info() {
 
 const std::vector<ModelInfo>& model_registry() {
   static const std::vector<ModelInfo> registry = [] {
-    std::vector<ModelInfo> r{bouncing_ball_info(), impact_chain_info(), rimless_wheel_info()};
+    std::vector<ModelInfo> r{bouncing_ball_info(), impact_chain_info(), rimless_wheel_info(),
+                             hzd::walker_model_info("bauer"), hzd::walker_model_info("rabbit")};
     std::sort(r.begin(), r.end(), [](const ModelInfo& a, const ModelInfo& b) { return a.name < b.name; });
     return r;
   }();

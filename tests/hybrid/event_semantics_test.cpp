@@ -181,6 +181,46 @@ TEST_P(EventSemantics, TangentRootIsNotDetectedDocumented) {
   EXPECT_TRUE(r.trajectory.events.empty());
 }
 
+// Constraint guards (Guard::constraint): g = x − 1 ≥ 0 must hold while ẋ = −1. Started inside
+// the constraint it fires at the crossing t = 1; started already violated (x0 = 0.5) it fires at
+// t0 = 0, where a plain guard would never see a crossing and the run would reach t_end. After a
+// reset that lands in violation it fires at the reset time.
+TEST_P(EventSemantics, ConstraintGuardFiresWhenViolatedAtStart) {
+  Guard g;
+  g.name = "constraint";
+  g.function = [](double, VecRef x) { return x[0] - 1.0; };
+  g.direction = Crossing::kFalling;
+  g.terminal = true;
+  g.constraint = true;
+  auto flow = [](double, VecRef, VecOut dx) { dx[0] = -1.0; };
+  hybrid::Simulator sim(one_mode(1, flow, {g}), options_for(GetParam()));
+  const auto inside = sim.run(0, 0.0, hybrid::Vector::Constant(1, 2.0), 5.0);
+  ASSERT_EQ(inside.trajectory.events.size(), 1u);
+  EXPECT_NEAR(inside.trajectory.events[0].time, 1.0, 1e-8);
+  const auto violated = sim.run(0, 0.0, hybrid::Vector::Constant(1, 0.5), 5.0);
+  EXPECT_EQ(violated.status.reason, hybrid::StopReason::kTerminalEvent);
+  ASSERT_EQ(violated.trajectory.events.size(), 1u);
+  EXPECT_EQ(violated.trajectory.events[0].time, 0.0);
+  g.constraint = false;
+  hybrid::Simulator plain(one_mode(1, flow, {g}), options_for(GetParam()));
+  EXPECT_EQ(plain.run(0, 0.0, hybrid::Vector::Constant(1, 0.5), 5.0).status.reason,
+            hybrid::StopReason::kEndTime);
+
+  // A reset into violation: at x = 3 (falling) the state jumps to 0.5, below the constraint.
+  g.constraint = true;
+  Guard jump;
+  jump.name = "jump";
+  jump.function = [](double, VecRef x) { return x[0] - 3.0; };
+  jump.direction = Crossing::kFalling;
+  jump.reset = [](double, VecRef) { return hybrid::Vector::Constant(1, 0.5); };
+  hybrid::Simulator with_reset(one_mode(1, flow, {g, jump}), options_for(GetParam()));
+  const auto r = with_reset.run(0, 0.0, hybrid::Vector::Constant(1, 4.0), 5.0);
+  ASSERT_EQ(r.trajectory.events.size(), 2u);
+  EXPECT_EQ(r.trajectory.events[1].guard_name, "constraint");
+  EXPECT_NEAR(r.trajectory.events[1].time, 1.0, 1e-8);
+  EXPECT_EQ(r.trajectory.events[1].time, r.trajectory.events[0].time);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, EventSemantics, ::testing::ValuesIn(all_backends()), BackendName());
 
 }  // namespace

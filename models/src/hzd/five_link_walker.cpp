@@ -148,6 +148,7 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
   hip_low.name = "hip_low";
   hip_low.direction = hybrid::Crossing::kFalling;
   hip_low.terminal = true;
+  hip_low.constraint = true;
   hip_low.function = [biped_ptr, self, leg](double, hybrid::VecRef x) {
     check_state(x, "hip_low guard");
     Scratch& s = scratch(*self->controller_, *biped_ptr);
@@ -160,12 +161,14 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
     unilateral.name = "stance_unilateral";
     unilateral.direction = hybrid::Crossing::kFalling;
     unilateral.terminal = true;
+    unilateral.constraint = true;
     unilateral.function = [self](double, hybrid::VecRef x) { return self->stance_force(x).y(); };
     stance.guards.push_back(std::move(unilateral));
     hybrid::Guard friction;
     friction.name = "stance_friction";
     friction.direction = hybrid::Crossing::kFalling;
     friction.terminal = true;
+    friction.constraint = true;
     friction.function = [self](double, hybrid::VecRef x) {
       const Eigen::Vector2d f = self->stance_force(x);
       return self->options_.limits.friction_coefficient * std::abs(f.y()) - std::abs(f.x());
@@ -177,6 +180,7 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
     reverse.name = "reverse";
     reverse.direction = hybrid::Crossing::kRising;
     reverse.terminal = true;
+    reverse.constraint = true;
     reverse.function = [self](double, hybrid::VecRef x) { return self->angular_momentum(x); };
     stance.guards.push_back(std::move(reverse));
   }

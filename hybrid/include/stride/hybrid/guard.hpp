@@ -27,6 +27,7 @@ enum class Crossing {
 ///   `SimulatorOptions::rearm_tolerance` on the wrong side, is not fired: it is re-armed
 ///   once it takes the sign of its initial motion;
 /// - a terminal guard ends the run after its (optional) reset;
+/// - a `constraint` guard already violated when a segment starts fires at the start time;
 /// - a lone crossing of a guard with no reset and no mode change is logged without
 ///   restarting the integrator (a pure observation, e.g. a Poincaré section).
 ///
@@ -35,10 +36,16 @@ struct Guard {
   std::string name;
   ScalarFunction function;  ///< g(t, x); required
   Crossing direction = Crossing::kEither;
-  std::string target_mode;         ///< empty: stay in the same mode
-  ResetFunction reset;             ///< empty: identity (target must have the same dimension)
-  int priority = 0;                ///< higher wins among simultaneous crossings
-  bool terminal = false;           ///< end the run when this guard fires
+  std::string target_mode;  ///< empty: stay in the same mode
+  ResetFunction reset;      ///< empty: identity (target must have the same dimension)
+  int priority = 0;         ///< higher wins among simultaneous crossings
+  bool terminal = false;    ///< end the run when this guard fires
+  /// The guard states a constraint that must hold, g ≥ 0 (kFalling) or g ≤ 0 (kRising), e.g. a
+  /// contact force that must stay unilateral. Such a guard also fires at the start of a
+  /// segment (t0 of the run, or right after a reset) when g is already beyond
+  /// `rearm_tolerance` on the forbidden side — a violation that no crossing would reveal
+  /// (e.g. a friction cone left by the impact itself). Ignored for kEither.
+  bool constraint = false;
   VectorFunction gradient;         ///< optional ∂g/∂x (size n of the mode)
   ScalarFunction time_derivative;  ///< optional ∂g/∂t (zero when absent and gradient given)
   MatrixFunction reset_jacobian;   ///< optional ∂R/∂x (n_target × n)

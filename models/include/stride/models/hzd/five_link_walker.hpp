@@ -85,7 +85,8 @@ class FiveLinkWalker {
   [[nodiscard]] const WalkerOptions& options() const { return options_; }
   [[nodiscard]] const control::IoLinearizingController& controller() const { return *controller_; }
   /// Mode "stance" with 10 states; guards: "impact" (or "phase"), then the failure guards
-  /// "hip_low", "stance_unilateral", "stance_friction", "reverse" (terminal, no reset).
+  /// "hip_low", "stance_unilateral", "stance_friction", "reverse" (terminal constraint guards,
+  /// no reset: they also fire when a step starts with the condition already violated).
   [[nodiscard]] std::shared_ptr<const hybrid::HybridSystem> system() const { return system_; }
 
   /// Closed-loop ẋ at x (10) and the torques u (4) [N m].
