@@ -1,0 +1,227 @@
+// The controlled V-SLIP (issue #4): Visser et al. Sec. III, eqs. (5)–(10), Proposition 1,
+// cost of transport eq. (20), paper values of Sec. VI.
+
+#include "stride/models/slip/vslip.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "stride/models/slip/slip_analysis.hpp"
+
+namespace slip = stride::models::slip;
+namespace hy = stride::hybrid;
+using slip::Vector;
+
+namespace {
+
+std::shared_ptr<const slip::ReferenceGait> reference() {
+  static const auto ref =
+      std::make_shared<const slip::ReferenceGait>(slip::make_reference_gait(slip::SlipParams{}));
+  return ref;
+}
+
+// A double-support state off the reference: hip 1 cm low, 5 % fast, moving down.
+Vector double_support_state() {
+  const auto& td = reference()->touchdown_state();
+  const slip::SlipParams p;
+  Vector x(6);
+  x << td[0] + 0.08, td[1] - 0.01, td[2] * 1.05, td[3] + 1.0, td[4],
+      td[0] + p.rest_length * std::cos(p.attack_angle);
+  return x;
+}
+
+Vector single_support_state() {
+  Vector x = reference()->midstance_state();
+  x[0] += 0.03;
+  x[1] -= 0.005;
+  x[3] -= 0.4;
+  return x;
+}
+
+// The drift f (u = 0) and input fields g_i of a phase, from the port-Hamiltonian spec.
+struct Fields {
+  hy::PortHamiltonianFlow phf;
+  Vector drift(const Vector& x) const {
+    hy::PortHamiltonianSpec s = phf.spec();
+    s.input = [](double, hy::VecRef, hy::VecOut u) { u.setZero(); };
+    hy::PortHamiltonianFlow f0(s);
+    Vector dx(x.size());
+    f0.evaluate(0, x, dx);
+    return dx;
+  }
+  Vector input_field(const Vector& x, int i) const {
+    hy::Matrix b = hy::Matrix::Zero(x.size(), 2);
+    phf.spec().input_matrix(0, x, b);
+    return b.col(i);
+  }
+};
+
+}  // namespace
+
+// The analytic Lie derivatives of the controller against central differences of h1, L_f h1 and
+// h2 along the drift and input vector fields.
+TEST(SlipVslip, LieDerivativesMatchDifferences) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  for (auto phase : {slip::VslipPhase::kSingle, slip::VslipPhase::kDouble}) {
+    const Vector x = phase == slip::VslipPhase::kSingle ? single_support_state() : double_support_state();
+    const Fields f{slip::make_vslip_port_hamiltonian(p, ref, phase)};
+    const auto c = slip::vslip_control(p, *ref, phase, x);
+    auto along = [&](const Vector& v, auto get) {
+      const double e = 1e-6;
+      return (get(slip::vslip_control(p, *ref, phase, x + e * v)) -
+              get(slip::vslip_control(p, *ref, phase, x - e * v))) /
+             (2 * e);
+    };
+    const Vector fx = f.drift(x);
+    EXPECT_NEAR(along(fx, [](const slip::VslipControl& k) { return k.h1; }), c.lf_h1, 1e-7);
+    EXPECT_NEAR(along(fx, [](const slip::VslipControl& k) { return k.lf_h1; }), c.lf2_h1, 1e-6);
+    EXPECT_NEAR(along(fx, [](const slip::VslipControl& k) { return k.h2; }), c.lf_h2, 1e-6);
+    const int legs = phase == slip::VslipPhase::kSingle ? 1 : 2;
+    for (int i = 0; i < legs; ++i) {
+      const Vector gi = f.input_field(x, i);
+      EXPECT_NEAR(along(gi, [](const slip::VslipControl& k) { return k.lf_h1; }), c.lg_lf_h1[i], 1e-9);
+      EXPECT_NEAR(along(gi, [](const slip::VslipControl& k) { return k.h2; }), c.lg_h2[i], 1e-9);
+      // relative degree: u does not act on h1 directly
+      EXPECT_NEAR(along(gi, [](const slip::VslipControl& k) { return k.h1; }), 0.0, 1e-9);
+    }
+  }
+}
+
+// Proposition 1's exact linearization (away from the stiffness bounds): along the closed loop
+// ḧ1 = −κ_d ḣ1 − κ_p h1 in single and deep double support, and ḣ2 = −κ_v h2 in deep double
+// support (eq. (10)); in the bands (eq. (9)) the h1 dynamics hold too.
+TEST(SlipVslip, ClosedLoopErrorDynamics) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  for (auto phase :
+       {slip::VslipPhase::kSingle, slip::VslipPhase::kDouble, slip::VslipPhase::kDoubleTouchdown}) {
+    Vector x = phase == slip::VslipPhase::kSingle ? single_support_state() : double_support_state();
+    const auto phf = slip::make_vslip_port_hamiltonian(p, ref, phase);
+    Vector dx(x.size());
+    phf.evaluate(0, x, dx);
+    const auto c = slip::vslip_control(p, *ref, phase, x);
+    ASSERT_FALSE(c.saturated);
+    const double e = 1e-6;
+    const auto cp = slip::vslip_control(p, *ref, phase, x + e * dx);
+    const auto cm = slip::vslip_control(p, *ref, phase, x - e * dx);
+    EXPECT_NEAR((cp.h1 - cm.h1) / (2 * e), c.lf_h1, 1e-7);
+    EXPECT_NEAR((cp.lf_h1 - cm.lf_h1) / (2 * e), -p.kappa_d * c.lf_h1 - p.kappa_p * c.h1, 1e-5);
+    if (phase == slip::VslipPhase::kDouble) {
+      EXPECT_NEAR((cp.h2 - cm.h2) / (2 * e), -p.kappa_v * c.h2, 1e-5);
+      EXPECT_EQ(c.law, 10);
+    }
+  }
+}
+
+// Fig. 4 behaviour: from a perturbed start (10 % faster, 0.5 kg m/s downward momentum at
+// touchdown) h1 converges (to the integration error) within a few steps and h2 to the floor set
+// by the fit mismatch of the reference in single support (measured 4.0e-4 m/s; Visser et al.:
+// "the error h2 is never exactly zero"). The energy audit H(t) − H(0) = ∫⟨u|y⟩dt closes to 1e-6
+// relative (rtol 1e-10), and every commanded stiffness lies in [k_min, k_max] (Table I).
+TEST(SlipVslip, ErrorsConvergeFromPerturbedStart) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  Vector x0 = ref->touchdown_state();
+  x0[2] *= 1.1;
+  x0[3] += 0.5;
+  const slip::VslipRun r = slip::simulate_vslip(p, ref, x0, 8);
+  ASSERT_TRUE(r.completed) << r.status.message;
+  EXPECT_GT(r.max_h1.front(), 1e-3);
+  EXPECT_GT(r.max_h2.front(), 0.05);
+  EXPECT_LT(r.max_h1.back(), 1e-8);
+  EXPECT_LT(r.max_h2.back(), 1e-3);
+  EXPECT_LT(r.max_h2.back(), 0.01 * r.max_h2.front());
+  EXPECT_LT(r.audit_error, 1e-6);
+  EXPECT_GE(r.min_stiffness, p.stiffness_min);
+  EXPECT_LE(r.max_stiffness, p.stiffness_max);
+}
+
+// A large perturbation drives the commanded stiffness into the bounds of eq. (6) (measured: 10000
+// N/m when falling fast, 0 N/m when rising); the saturated input is what is applied, the energy
+// audit still closes (it does not rely on exact linearization), and the walker recovers.
+TEST(SlipVslip, SaturationRespectsBounds) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  for (double dp2 : {-3.0, 3.0}) {
+    Vector x0 = ref->touchdown_state();
+    x0[2] *= 1.3;  // 30 % fast, and falling (−3) or rising (+3) at touchdown
+    x0[3] += dp2;
+    const slip::VslipRun r = slip::simulate_vslip(p, ref, x0, 4, {}, 200, true);
+    ASSERT_TRUE(r.completed) << r.status.message;
+    EXPECT_TRUE(r.saturated);
+    EXPECT_GE(r.min_stiffness, p.stiffness_min);
+    EXPECT_LE(r.max_stiffness, p.stiffness_max);
+    EXPECT_LT(r.audit_error, 1e-6);
+    EXPECT_LT(r.max_h1.back(), 1e-8);  // recovers once the bound is released
+    int saturated = 0;
+    for (const auto& smp : r.samples) {
+      if (!smp.control.saturated) continue;
+      ++saturated;
+      const auto& c = smp.control;
+      const double raw = p.stiffness + c.u_unsaturated[0];
+      const double k = c.stiffness[0];
+      if (raw < p.stiffness_min) {
+        EXPECT_EQ(k, p.stiffness_min);
+      }
+      if (raw > p.stiffness_max) {
+        EXPECT_EQ(k, p.stiffness_max);
+      }
+      EXPECT_NEAR(c.port_power, c.output.dot(c.u), 1e-9 * (1.0 + std::abs(c.port_power)));
+    }
+    EXPECT_GT(saturated, 0);
+  }
+}
+
+// Sec. VI: the V-SLIP walks at 1.18 m/s with C = 3e-3 (eq. (20)). Our reference is the 1.18 m/s
+// passive gait, so the closed loop's speed differs from 1.18 m/s only by the fit mismatch
+// (measured 1.17991 m/s: tolerance 1e-3 m/s). The cost of transport arises from that mismatch
+// alone (C ≡ 0 for an exact reference), so it depends on the fit: ours (16 harmonics) is
+// 5.9e-4; we require 0 < C ≤ 3e-3, i.e. at most the paper's value.
+TEST(SlipVslip, PaperSpeedAndCostOfTransport) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  const slip::VslipRun r = slip::simulate_vslip(p, ref, ref->touchdown_state(), 10);
+  ASSERT_TRUE(r.completed) << r.status.message;
+  EXPECT_NEAR(r.speed, 1.18, 1e-3);
+  EXPECT_GT(r.cost_of_transport, 0.0);
+  EXPECT_LE(r.cost_of_transport, 3e-3);
+  EXPECT_LT(r.audit_error, 1e-6);
+  EXPECT_FALSE(r.saturated);
+  // nominal control is small (Fig. 12): the stiffness stays within 10 % of k0
+  EXPECT_GT(r.min_stiffness, 0.9 * p.stiffness);
+  EXPECT_LT(r.max_stiffness, 1.1 * p.stiffness);
+}
+
+// The closed-loop gait is a fixed point of the touchdown map (with the D-shift of `wrap`); its
+// multipliers by finite differences and by variational equations with saltation matrices agree,
+// and it is asymptotically stable (measured max |λ| = 0.0949).
+TEST(SlipVslip, PeriodicOrbitMultipliersTwoWays) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  const slip::VslipOrbit o = slip::vslip_periodic_orbit(p, ref);
+  ASSERT_TRUE(o.orbit.converged) << o.orbit.reason;
+  ASSERT_EQ(o.multipliers_fd.size(), 4);
+  EXPECT_NEAR(std::abs(o.multipliers_fd[0]), std::abs(o.multipliers_variational[0]), 1e-4);
+  EXPECT_LT(o.radius_variational, 1.0);
+  EXPECT_LT(o.radius_fd, 1.0);
+  EXPECT_NEAR(o.speed, 1.18, 1e-3);
+  // the orbit lies on the reference's touchdown (c1 = 0 after the shift, q2 = L0 sin α0)
+  EXPECT_NEAR(o.orbit.state[4], 0.0, 1e-4);
+  EXPECT_NEAR(o.orbit.state[0], ref->phase_origin(), 1e-3);
+}
+
+TEST(SlipVslip, MisuseThrows) {
+  const slip::SlipParams p;
+  slip::VslipOptions o;
+  o.wrap = true;  // with audit = true
+  EXPECT_THROW(slip::make_vslip(p, reference(), o), std::invalid_argument);
+  EXPECT_THROW(slip::make_vslip(p, nullptr), std::invalid_argument);
+  EXPECT_THROW(slip::vslip_control(p, *reference(), slip::VslipPhase::kDouble, Vector::Zero(5)),
+               std::invalid_argument);
+  EXPECT_THROW(slip::simulate_vslip(p, reference(), Vector::Zero(4), 1), std::invalid_argument);
+  EXPECT_THROW(slip::vslip_phase(4), std::invalid_argument);
+}
