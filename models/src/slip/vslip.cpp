@@ -424,4 +424,39 @@ VslipRun simulate_vslip(const SlipParams& params, std::shared_ptr<const Referenc
   return run;
 }
 
+GroundProfile ground_step(double edge, double height) {
+  return [edge, height](double x) { return x >= edge ? height : 0.0; };
+}
+
+VslipStepResponse vslip_step_response(const SlipParams& params,
+                                      std::shared_ptr<const ReferenceGait> reference, double height,
+                                      int steps, double edge_steps, double tolerance) {
+  if (!reference) throw std::invalid_argument("vslip_step_response: null reference");
+  VslipStepResponse r;
+  r.height = height;
+  r.tolerance = tolerance;
+  const Vector x0 = reference->touchdown_state();
+  VslipOptions o;
+  o.ground = ground_step(x0[0] + edge_steps * reference->step_length(), height);
+  r.run = simulate_vslip(params, reference, x0, steps, o, 100);
+  r.survived = r.run.completed;
+  if (!r.survived) r.failure = r.run.status.message;
+  const int n = static_cast<int>(r.run.max_h1.size());
+  for (int i = 0; i < n; ++i) {
+    if (r.run.max_h1[i] > tolerance) {
+      r.disturbed_step = i;
+      break;
+    }
+  }
+  if (r.disturbed_step >= 0) {
+    for (int i = r.disturbed_step + 1; i < n; ++i) {
+      if (r.run.max_h1[i] < tolerance) {
+        r.steps_to_recover = i - r.disturbed_step;
+        break;
+      }
+    }
+  }
+  return r;
+}
+
 }  // namespace stride::models::slip

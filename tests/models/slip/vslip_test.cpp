@@ -225,3 +225,42 @@ TEST(SlipVslip, MisuseThrows) {
   EXPECT_THROW(slip::simulate_vslip(p, reference(), Vector::Zero(4), 1), std::invalid_argument);
   EXPECT_THROW(slip::vslip_phase(4), std::invalid_argument);
 }
+
+// Rough terrain: a single step in the ground between two footholds. Measured: steps of ±1, ±2 cm
+// and +5 cm are absorbed (h1 jumps by the step height at the lift-off onto the new level, then
+// decays below 1e-5 m within 2–3 steps); a 5 cm step down fails ("flight": the controller holds
+// the hip at the reference height above the upper foot, so the stance leg reaches its rest length
+// before the swing foot finds the lower ground).
+TEST(SlipVslip, SingleStepInTheGround) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  for (double dz : {-0.02, 0.02, 0.05}) {
+    const slip::VslipStepResponse r = slip::vslip_step_response(p, ref, dz, 9);
+    ASSERT_TRUE(r.survived) << dz << ": " << r.failure;
+    ASSERT_GE(r.disturbed_step, 0);
+    EXPECT_NEAR(r.run.max_h1[r.disturbed_step], std::abs(dz), 0.2 * std::abs(dz));
+    EXPECT_GT(r.steps_to_recover, 0) << dz;
+    EXPECT_LE(r.steps_to_recover, 4) << dz;
+    EXPECT_LT(r.run.audit_error, 1e-6);
+  }
+  const slip::VslipStepResponse down = slip::vslip_step_response(p, ref, -0.05, 9);
+  EXPECT_FALSE(down.survived);
+  EXPECT_NE(down.failure.find("flight"), std::string::npos) << down.failure;
+}
+
+// Basin slices at mid-stance (7×7, hip height × horizontal momentum): the passive 1.18 m/s gait is
+// unstable (|λ| = 1.10) and many nearby starts fall within 20 steps, while the controlled V-SLIP
+// converges to its orbit from every one of them (measured 15×15 over the wider box
+// y ∈ [0.888, 0.999] m, q̇1 ∈ [0.21, 2.3] m/s: 219 of 225 converge).
+TEST(SlipVslip, BasinSliceLargerThanPassive) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  const slip::PassiveGait g = slip::find_passive_gait(p, ref->energy());
+  ASSERT_TRUE(g.found);
+  const double y = g.midstance_height;
+  const auto passive = slip::passive_basin_slice(p, g, y - 0.02, y + 0.02, 0.9, 1.1, 7, 20);
+  const auto active = slip::vslip_basin_slice(p, ref, y - 0.02, y + 0.02, 0.9, 1.1, 7, 30);
+  using stride::analysis::SampleClass;
+  EXPECT_GT(passive.count(SampleClass::kFell), 10);
+  EXPECT_EQ(active.count(SampleClass::kConverged), 49);
+}

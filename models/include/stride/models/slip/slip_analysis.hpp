@@ -10,6 +10,7 @@
 #include <cmath>
 #include <complex>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -196,6 +197,67 @@ inline analysis::Section vslip_midstance_section() {
   s.surface_gradient = [](double, hybrid::VecRef, hybrid::VecOut g) { g << 1.0, 0.0, 0.0, 0.0, -1.0; };
   s.chart_drop = 0;
   return s;
+}
+
+/// A 2-D basin slice (hip height × horizontal momentum at mid-stance) of the passive gait on the
+/// mid-stance section: a `resolution`² grid over height [lo, hi] and p1 ∈ [f_lo, f_hi]·p1*, at
+/// most `max_steps` returns. The passive SLIP conserves energy, so a sample off the orbit's level
+/// cannot converge to it: "not converged" (survived max_steps returns) versus "fell" is the
+/// meaningful split there.
+inline analysis::BasinResult passive_basin_slice(const SlipParams& params, const PassiveGait& gait,
+                                                 double height_lo, double height_hi,
+                                                 double momentum_factor_lo, double momentum_factor_hi,
+                                                 int resolution = 15, int max_steps = 20) {
+  auto sys = std::make_shared<const hybrid::HybridSystem>(make_passive_slip(params));
+  auto po = slip_poincare_options(passive_slip_failure_guards());
+  po.simulator.rtol = 1e-9;
+  po.simulator.atol = 1e-10;
+  auto factory = analysis::make_map_factory(sys, passive_midstance_section(), po);
+  analysis::BasinOptions bo;
+  bo.axes = {0, 1};
+  const double p1 = gait.midstance_state[2];
+  bo.lower = {height_lo, momentum_factor_lo * p1};
+  bo.upper = {height_hi, momentum_factor_hi * p1};
+  bo.resolution = {resolution, resolution};
+  bo.max_steps = max_steps;
+  bo.tolerance = 1e-6;
+  bo.progress = false;
+  return analysis::basin_of_attraction(factory, gait.midstance_state, bo);
+}
+
+/// The same slice for the closed-loop V-SLIP (wrapped) on its mid-stance section, around its
+/// periodic orbit there (found by Newton from the reference's mid-stance state). Converged: within
+/// `tolerance` of the orbit in chart coordinates after at most `max_steps` returns.
+inline analysis::BasinResult vslip_basin_slice(const SlipParams& params,
+                                               std::shared_ptr<const ReferenceGait> reference,
+                                               double height_lo, double height_hi, double momentum_factor_lo,
+                                               double momentum_factor_hi, int resolution = 15,
+                                               int max_steps = 30, double tolerance = 1e-5) {
+  VslipOptions o;
+  o.audit = false;
+  o.wrap = true;
+  auto sys = std::make_shared<const hybrid::HybridSystem>(make_vslip(params, reference, o));
+  auto po = slip_poincare_options(vslip_failure_guards());
+  po.simulator.rtol = 1e-8;
+  po.simulator.atol = 1e-9;
+  const analysis::Section section = vslip_midstance_section();
+  analysis::PoincareMap map(sys, section, po);
+  const Vector& ms = reference->midstance_state();
+  analysis::OrbitOptions oo;
+  oo.tolerance = 1e-8;
+  const analysis::PeriodicOrbit orbit = analysis::find_periodic_orbit(map, ms, oo);
+  if (!orbit.converged) throw std::runtime_error("vslip_basin_slice: no orbit: " + orbit.reason);
+  auto factory = analysis::make_map_factory(sys, section, po);
+  analysis::BasinOptions bo;
+  bo.axes = {0, 1};
+  const double p1 = orbit.state[2];
+  bo.lower = {height_lo, momentum_factor_lo * p1};
+  bo.upper = {height_hi, momentum_factor_hi * p1};
+  bo.resolution = {resolution, resolution};
+  bo.max_steps = max_steps;
+  bo.tolerance = tolerance;
+  bo.progress = false;
+  return analysis::basin_of_attraction(factory, orbit, bo);
 }
 
 }  // namespace stride::models::slip

@@ -182,4 +182,26 @@ VslipRun simulate_vslip(const SlipParams& params, std::shared_ptr<const Referenc
                         int samples_per_step = 200, bool keep_samples = false,
                         const hybrid::SimulatorOptions& simulator = vslip_simulator_options());
 
+/// A single step in the ground: z(x) = 0 for x < edge, z(x) = height for x >= edge (height > 0:
+/// step up, < 0: step down).
+GroundProfile ground_step(double edge, double height);
+
+/// Response of the closed loop to a single step in the ground.
+struct VslipStepResponse {
+  double height = 0.0;        ///< step height [m]
+  bool survived = false;      ///< all steps taken without a failure guard
+  std::string failure;        ///< the failure's message otherwise
+  int disturbed_step = -1;    ///< index of the first step whose max |h1| exceeds the tolerance
+  int steps_to_recover = -1;  ///< steps after it until max |h1| < tolerance again (−1: never)
+  double tolerance = 1e-5;    ///< on max |h1| per step [m]
+  VslipRun run;
+};
+
+/// Walks `steps` steps from the reference's touchdown over ground_step(edge, height), with the
+/// edge `edge_steps` step lengths ahead of the start (3.5: between two footholds of the
+/// reference), and reports whether and how fast h1 recovers.
+VslipStepResponse vslip_step_response(const SlipParams& params,
+                                      std::shared_ptr<const ReferenceGait> reference, double height,
+                                      int steps = 12, double edge_steps = 3.5, double tolerance = 1e-5);
+
 }  // namespace stride::models::slip
