@@ -264,3 +264,78 @@ TEST(SlipVslip, BasinSliceLargerThanPassive) {
   EXPECT_GT(passive.count(SampleClass::kFell), 10);
   EXPECT_EQ(active.count(SampleClass::kConverged), 49);
 }
+
+// The port of eq. (5): y = Bᵀ∂H/∂p (PortHamiltonianFlow::output) is the controller's Bᵀq̇, the
+// port power ⟨u|y⟩ agrees, and dH/dt along the flow equals it (no dissipation, J skew).
+TEST(SlipVslip, PortPowerIsTheEnergyRate) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  for (auto phase :
+       {slip::VslipPhase::kSingle, slip::VslipPhase::kDouble, slip::VslipPhase::kDoubleLiftoff}) {
+    const Vector x = phase == slip::VslipPhase::kSingle ? single_support_state() : double_support_state();
+    const auto phf = slip::make_vslip_port_hamiltonian(p, ref, phase);
+    const auto c = slip::vslip_control(p, *ref, phase, x);
+    EXPECT_LT((phf.output(0, x) - Vector(c.output)).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_NEAR(phf.port_power(0, x), c.port_power, 1e-9);
+    Vector dx(x.size());
+    phf.evaluate(0, x, dx);
+    const double e = 1e-6;
+    const double dh =
+        (slip::vslip_energy(p, phase, x + e * dx) - slip::vslip_energy(p, phase, x - e * dx)) / (2 * e);
+    EXPECT_NEAR(dh, c.port_power, 1e-5 * (1.0 + std::abs(c.port_power)));
+  }
+}
+
+// Guard gradients and reset Jacobians of the closed-loop system against central differences.
+TEST(SlipVslip, GuardDerivativesMatchDifferences) {
+  const slip::SlipParams p;
+  slip::VslipOptions o;
+  o.audit = false;
+  o.wrap = true;
+  const hy::HybridSystem sys = slip::make_vslip(p, reference(), o);
+  for (int m = 0; m < sys.num_modes(); ++m) {
+    const auto& mode = sys.mode(m);
+    const Vector x = m == 0 ? single_support_state() : double_support_state();
+    ASSERT_EQ(x.size(), mode.dimension);
+    const double h = 1e-6;
+    for (const auto& guard : mode.guards) {
+      Vector ga(x.size()), gd(x.size());
+      guard.gradient(0, x, ga);
+      for (int j = 0; j < x.size(); ++j) {
+        Vector xp = x, xm = x;
+        xp[j] += h;
+        xm[j] -= h;
+        gd[j] = (guard.function(0, xp) - guard.function(0, xm)) / (2 * h);
+      }
+      EXPECT_LT((ga - gd).cwiseAbs().maxCoeff(), 1e-8) << mode.name << "/" << guard.name;
+      if (!guard.reset) continue;
+      const int nt = static_cast<int>(guard.reset(0, x).size());
+      hy::Matrix ra = hy::Matrix::Zero(nt, x.size()), rd(nt, x.size());
+      guard.reset_jacobian(0, x, ra);
+      for (int j = 0; j < x.size(); ++j) {
+        Vector xp = x, xm = x;
+        xp[j] += h;
+        xm[j] -= h;
+        rd.col(j) = (guard.reset(0, xp) - guard.reset(0, xm)) / (2 * h);
+      }
+      EXPECT_LT((ra - rd).cwiseAbs().maxCoeff(), 1e-8) << mode.name << "/" << guard.name;
+    }
+  }
+}
+
+// CVODE and Boost.Odeint integrate the same closed loop: touchdown states after 4 steps from a
+// perturbed start agree to 1e-6 (both at rtol 1e-10).
+TEST(SlipVslip, CvodeAndOdeintAgree) {
+  const slip::SlipParams p;
+  const auto ref = reference();
+  Vector x0 = ref->touchdown_state();
+  x0[3] += 0.3;
+  hy::SimulatorOptions odeint = slip::vslip_simulator_options();
+  odeint.backend = hy::Backend::kOdeint;
+  const slip::VslipRun a = slip::simulate_vslip(p, ref, x0, 4, {}, 20);
+  const slip::VslipRun b = slip::simulate_vslip(p, ref, x0, 4, {}, 20, false, odeint);
+  ASSERT_TRUE(a.completed && b.completed) << a.status.message << " / " << b.status.message;
+  EXPECT_LT((a.touchdown_states.back() - b.touchdown_states.back()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_NEAR(a.time, b.time, 1e-7);
+  EXPECT_NEAR(a.abs_port_work, b.abs_port_work, 1e-6 * (1.0 + a.abs_port_work));
+}
