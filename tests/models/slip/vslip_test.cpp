@@ -339,3 +339,20 @@ TEST(SlipVslip, CvodeAndOdeintAgree) {
   EXPECT_NEAR(a.time, b.time, 1e-7);
   EXPECT_NEAR(a.abs_port_work, b.abs_port_work, 1e-6 * (1.0 + a.abs_port_work));
 }
+
+// Sec. VI-C: "if the reference had been exact, we would have C ≡ 0". The cost of transport falls
+// with the fit error of the reference: measured C = 3.3e-3 with 6 harmonics (the paper's 3e-3),
+// 5.9e-4 with 16 and 2.8e-4 with 24, while the closed-loop multipliers barely move (0.0948–0.0949).
+TEST(SlipVslip, CostOfTransportFallsWithTheFitError) {
+  const slip::SlipParams p;
+  const slip::PassiveGait g = slip::find_passive_gait(p, reference()->energy());
+  ASSERT_TRUE(g.found);
+  double last = 1.0;
+  for (int n : {6, 16, 24}) {
+    const auto ref = std::make_shared<const slip::ReferenceGait>(slip::make_reference_gait(p, g, n, 2000));
+    const slip::VslipRun r = slip::simulate_vslip(p, ref, ref->touchdown_state(), 3, {}, 20);
+    ASSERT_TRUE(r.completed);
+    EXPECT_LT(r.cost_of_transport, 0.8 * last) << n;
+    last = r.cost_of_transport;
+  }
+}
