@@ -222,8 +222,9 @@ TEST(SlipPassive, CvodeAndOdeintAgree) {
 }
 
 // The symmetric gaits form a family in E; speed grows with energy across the family we measured
-// (E = 148..156 J), and none exists at 158 J (E too high for walking at these parameters: the
-// stance leg reaches L0 at mid-stance first).
+// (E = 148..156 J), and none exists at 158 J (measured: the family's mid-stance height reaches
+// L0 = 1 m near 157.5 J — y = 0.9974 m at 157 J — where the stance spring would be at rest and
+// walking turns into a flight phase).
 TEST(SlipPassive, GaitFamilyOverEnergy) {
   const slip::SlipParams p;
   double last_speed = 0.0;
