@@ -21,3 +21,9 @@ target_link_libraries(bench_monodromy PRIVATE stride_analysis benchmark::benchma
 # (issue #3); bench/run_basin_benchmarks.sh adds 2 MPI ranks of `stride basin` and the ratios.
 add_executable(bench_basin basin_bench.cpp)
 target_link_libraries(bench_basin PRIVATE stride_analysis stride_models benchmark::benchmark stride_warnings)
+
+# bench_hzd: M(q), Coriolis, the IO-linearizing control, one closed-loop step of the 5-link
+# walker (CVODE) and one closed-form HZD evaluation (issue: planar multibody and HZD);
+# `bench_hzd --export-peer FILE` feeds the scipy peer (bench/peers/run_walker_peer.sh).
+add_executable(bench_hzd hzd_bench.cpp)
+target_link_libraries(bench_hzd PRIVATE stride_analysis stride_models benchmark::benchmark stride_warnings)

@@ -1,7 +1,9 @@
 #include "stride/models/hzd/five_link_walker.hpp"
 
 #include <Eigen/LU>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -41,11 +43,20 @@ struct Scratch {
   multibody::PlanarTreeWorkspace augmented;
   Eigen::VectorXd u = Eigen::VectorXd::Zero(4);
   Eigen::VectorXd qdd = Eigen::VectorXd::Zero(5);
+  // The last stance force, by walker and state: both contact guards ask for it at the same x.
+  std::uint64_t force_owner = 0;  // FiveLinkWalker::id_ (unique per walker, never reused)
+  Eigen::VectorXd force_x = Eigen::VectorXd::Zero(10);
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();
 };
 
 Scratch& scratch(const control::IoLinearizingController& c, const FiveLinkBiped& biped) {
   thread_local Scratch s{c.make_workspace(), biped.augmented().make_workspace()};
   return s;
+}
+
+std::uint64_t next_walker_id() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
 }
 
 void check_state(const Eigen::Ref<const Eigen::VectorXd>& x, const char* who) {
@@ -102,7 +113,7 @@ HzdGait make_impact_invariant_gait(const FiveLinkBiped& biped, const Eigen::Matr
 
 FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGait gait,
                                WalkerOptions options)
-    : biped_(std::move(biped)), gait_(std::move(gait)), options_(std::move(options)) {
+    : biped_(std::move(biped)), gait_(std::move(gait)), options_(std::move(options)), id_(next_walker_id()) {
   if (!biped_) throw std::invalid_argument("FiveLinkWalker: biped is null");
   if (gait_.alpha.rows() != 4 || gait_.alpha.cols() < 4)
     throw std::invalid_argument("FiveLinkWalker: expected 4 x (M+1) Bezier coefficients with M >= 3, got " +
@@ -223,8 +234,12 @@ double FiveLinkWalker::angular_momentum(const Eigen::Ref<const Eigen::VectorXd>&
 Eigen::Vector2d FiveLinkWalker::stance_force(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_state(x, "FiveLinkWalker::stance_force");
   Scratch& s = scratch(*controller_, *biped_);
+  if (s.force_owner == id_ && s.force_x == x) return s.force;
   controller_->evaluate(x.head(5), x.tail(5), s.io, s.u, s.qdd);
-  return biped_->stance_force(x.head(5), x.tail(5), s.qdd, s.augmented);
+  s.force = biped_->stance_force(x.head(5), x.tail(5), s.qdd, s.augmented);
+  s.force_owner = id_;
+  s.force_x = x;
+  return s.force;
 }
 
 Eigen::VectorXd FiveLinkWalker::surface_state(double theta, double l1) const {

@@ -14,6 +14,7 @@
 /// enter as the generalized force Sᵀ u (S = [I 0] T⁻¹: u does work on the joint angles).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -138,6 +139,7 @@ class FiveLinkWalker {
   WalkerOptions options_;
   std::unique_ptr<control::IoLinearizingController> controller_;
   std::shared_ptr<const hybrid::HybridSystem> system_;
+  std::uint64_t id_;  // unique per walker: keys the per-thread stance-force cache
 };
 
 /// All HZD numbers of one gait by the closed form (Bauer2016 eqs. (56)-(65)).

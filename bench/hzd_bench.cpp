@@ -1,0 +1,238 @@
+// bench_hzd: cost of the planar multibody and HZD pieces on the Bauer2016 5-link biped (issue:
+// planar multibody and HZD machinery): M(q), the Coriolis vector, the IO-linearizing control per
+// evaluation, one closed-loop step of the walker with CVODE (impact to impact) and one
+// closed-form HZD evaluation on n_θ = 401 points (Bauer2016 Table 2).
+//
+//   bench_hzd [Google Benchmark flags]
+//   bench_hzd --export-peer FILE [--repeats N]
+//       writes the model, the gait, the controller and the start state as JSON for the scipy
+//       peer (bench/peers/walker_peer.py), with Stride's own result of the same step and its
+//       wall time per step (median of N repetitions); bench/peers/run_walker_peer.sh runs both.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stride/analysis/poincare.hpp"
+#include "stride/models/hzd/test_gait.hpp"
+
+namespace {
+
+using stride::models::control::IoWorkspace;
+using stride::models::hzd::FiveLinkWalker;
+using stride::models::multibody::FiveLinkBiped;
+
+// rtol/atol of the closed-loop step, the same in the peer.
+constexpr double kRtol = 1e-8;
+constexpr double kAtol = 1e-10;
+
+struct Setup {
+  std::shared_ptr<const FiveLinkBiped> biped;
+  std::unique_ptr<FiveLinkWalker> walker;
+  Eigen::VectorXd post_impact;  // start of a step on the periodic orbit
+  double l1_star = 0.0;
+};
+
+const Setup& setup() {
+  static const Setup s = [] {
+    Setup r;
+    const auto robot = stride::models::hzd::bauer_test_gait();
+    const auto design = stride::models::hzd::design_test_gait(robot);
+    r.biped = std::make_shared<const FiveLinkBiped>(robot.params);
+    r.walker = std::make_unique<FiveLinkWalker>(r.biped, design.gait);
+    r.l1_star = *design.summary.closed_form.l1_star;
+    const Eigen::VectorXd pre = r.walker->surface_state(design.gait.theta_minus, r.l1_star);
+    r.post_impact = r.walker->system()->mode(0).guards.front().reset(0.0, pre);
+    // Off the manifold a little, so that the controller works during the step.
+    r.post_impact(6) += 0.05;
+    return r;
+  }();
+  return s;
+}
+
+void BM_MassMatrix(benchmark::State& state) {
+  const auto& tree = setup().biped->stance();
+  auto ws = tree.make_workspace();
+  Eigen::MatrixXd m(5, 5);
+  const Eigen::VectorXd q = setup().post_impact.head(5);
+  for (auto _ : state) {
+    tree.mass_matrix(q, ws, m);
+    benchmark::DoNotOptimize(m.data());
+  }
+}
+BENCHMARK(BM_MassMatrix);
+
+void BM_Coriolis(benchmark::State& state) {
+  const auto& tree = setup().biped->stance();
+  auto ws = tree.make_workspace();
+  Eigen::VectorXd c(5);
+  const Eigen::VectorXd q = setup().post_impact.head(5), qd = setup().post_impact.tail(5);
+  for (auto _ : state) {
+    tree.coriolis(q, qd, ws, c);
+    benchmark::DoNotOptimize(c.data());
+  }
+}
+BENCHMARK(BM_Coriolis);
+
+// The IO-linearizing control, Bauer2016 eqs. (44)-(47): outputs, M, c + G, decoupling matrix,
+// torques and closed-loop accelerations.
+void BM_IoControl(benchmark::State& state) {
+  const auto& c = setup().walker->controller();
+  IoWorkspace ws = c.make_workspace();
+  Eigen::VectorXd u(4), qdd(5);
+  const Eigen::VectorXd q = setup().post_impact.head(5), qd = setup().post_impact.tail(5);
+  for (auto _ : state) {
+    c.evaluate(q, qd, ws, u, qdd);
+    benchmark::DoNotOptimize(qdd.data());
+  }
+}
+BENCHMARK(BM_IoControl);
+
+stride::hybrid::SimulatorOptions step_options() {
+  stride::hybrid::SimulatorOptions o;
+  o.rtol = kRtol;
+  o.atol = kAtol;
+  o.record_dense_output = false;
+  return o;
+}
+
+// One step: from just after an impact to the next impact (the run stops there: max_events 1).
+void BM_ClosedLoopStepCvode(benchmark::State& state) {
+  auto options = step_options();
+  options.max_events = 1;
+  stride::hybrid::Simulator sim(setup().walker->system(), options);
+  for (auto _ : state) {
+    const auto r = sim.run(0, 0.0, setup().post_impact, 3.0);
+    benchmark::DoNotOptimize(r.final_time);
+  }
+}
+BENCHMARK(BM_ClosedLoopStepCvode)->Unit(benchmark::kMicrosecond);
+
+// The same step with CVODE's Adams method (the closed loop is not stiff at ω = 20 rad/s).
+void BM_ClosedLoopStepCvodeAdams(benchmark::State& state) {
+  auto options = step_options();
+  options.max_events = 1;
+  options.cvode_method = stride::hybrid::CvodeMethod::kAdams;
+  stride::hybrid::Simulator sim(setup().walker->system(), options);
+  for (auto _ : state) {
+    const auto r = sim.run(0, 0.0, setup().post_impact, 3.0);
+    benchmark::DoNotOptimize(r.final_time);
+  }
+}
+BENCHMARK(BM_ClosedLoopStepCvodeAdams)->Unit(benchmark::kMicrosecond);
+
+// The closed form of one gait: V0 on 401 trapezoidal points (eq. (56)), δ0 (eq. (58)), the
+// fixed point, multiplier and upper basin bound (eqs. (60)-(63)).
+void BM_HzdClosedForm401(benchmark::State& state) {
+  const FiveLinkWalker& w = *setup().walker;
+  for (auto _ : state) {
+    const auto v0 = w.potential();
+    const auto cf = stride::models::control::analyze_hzd_closed_form(w.delta0(), v0);
+    benchmark::DoNotOptimize(cf.l1_max);
+  }
+}
+BENCHMARK(BM_HzdClosedForm401)->Unit(benchmark::kMicrosecond);
+
+void write_vector(std::ofstream& f, const Eigen::VectorXd& v) {
+  f << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v(i);
+  f << "]";
+}
+
+void write_matrix(std::ofstream& f, const Eigen::MatrixXd& m) {
+  f << "[";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    f << (i ? ", " : "");
+    write_vector(f, m.row(i).transpose());
+  }
+  f << "]";
+}
+
+int export_peer(const char* path, int repeats) {
+  const Setup& s = setup();
+  auto options = step_options();
+  options.max_events = 1;
+  stride::hybrid::Simulator sim(s.walker->system(), options);
+  std::vector<double> seconds;
+  stride::hybrid::SimulationResult r;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = sim.run(0, 0.0, s.post_impact, 3.0);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  // The same step with Adams (non-stiff), for the second ratio.
+  auto adams_options = options;
+  adams_options.cvode_method = stride::hybrid::CvodeMethod::kAdams;
+  stride::hybrid::Simulator adams(s.walker->system(), adams_options);
+  std::vector<double> adams_seconds;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto ra = adams.run(0, 0.0, s.post_impact, 3.0);
+    adams_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(ra.final_time);
+  }
+  std::sort(adams_seconds.begin(), adams_seconds.end());
+  if (r.trajectory.events.empty() || r.trajectory.events[0].guard_name != "impact") {
+    std::fprintf(stderr, "bench_hzd: the step did not end with an impact: %s\n", r.status.message.c_str());
+    return 1;
+  }
+  const auto& c = s.walker->controller();
+  std::ofstream f(path);
+  f.precision(17);
+  f << "{\n  \"bodies\": [";
+  const auto& bodies = s.biped->stance().bodies();
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const auto& b = bodies[i];
+    f << (i ? ", " : "") << "{\"parent\": " << b.parent << ", \"mass\": " << b.mass
+      << ", \"com_axial\": " << b.com_axial << ", \"com_normal\": " << b.com_normal
+      << ", \"inertia\": " << b.inertia << ", \"length\": " << b.length << "}";
+  }
+  f << "],\n  \"gravity\": " << s.biped->params().gravity << ",\n  \"swing_foot_body\": 4";
+  f << ",\n  \"selection\": ";
+  write_matrix(f, c.output_map().selection);
+  f << ",\n  \"offset\": ";
+  write_vector(f, c.output_map().offset);
+  f << ",\n  \"phase_row\": ";
+  write_vector(f, c.output_map().phase_row.transpose());
+  f << ",\n  \"phase_offset\": " << c.output_map().phase_offset;
+  f << ",\n  \"alpha\": ";
+  write_matrix(f, c.reference().coefficients());
+  f << ",\n  \"theta_plus\": " << c.theta_plus() << ",\n  \"theta_minus\": " << c.theta_minus();
+  f << ",\n  \"kp\": " << c.gains().kp(0, 0) << ",\n  \"kd\": " << c.gains().kd(0, 0);
+  f << ",\n  \"rtol\": " << kRtol << ",\n  \"atol\": " << kAtol << ",\n  \"x0\": ";
+  write_vector(f, s.post_impact);
+  f << ",\n  \"stride_event_time\": " << r.trajectory.events[0].time << ",\n  \"stride_state_before\": ";
+  write_vector(f, r.trajectory.events[0].state_before);
+  f << ",\n  \"stride_seconds_per_step\": " << seconds[seconds.size() / 2]
+    << ",\n  \"stride_adams_seconds_per_step\": " << adams_seconds[adams_seconds.size() / 2]
+    << ",\n  \"stride_repeats\": " << repeats
+    << ",\n  \"stride_rhs_evaluations\": " << r.counters.rhs_evaluations << "\n}\n";
+  std::printf("bench_hzd: wrote %s (Stride: %.6g s per step, median of %d; impact at t = %.12g s)\n", path,
+              seconds[seconds.size() / 2], repeats, r.trajectory.events[0].time);
+  return f ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--export-peer") == 0 && i + 1 < argc) {
+      int repeats = 200;
+      if (i + 3 < argc && std::strcmp(argv[i + 2], "--repeats") == 0)
+        repeats = std::max(1, std::atoi(argv[i + 3]));
+      return export_peer(argv[i + 1], repeats);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
