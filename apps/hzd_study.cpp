@@ -215,6 +215,32 @@ StudyOutput run_hzd_study(const StudyContext& ctx, const models::ParameterSet& o
     fd_mult = fd_eigs(0).real();
   }
 
+  // Transverse multipliers against the PD gains: the same gait (so the same HZD orbit) under
+  // ω = 10, 20, 40 rad/s; the orbit is started on the closed-form fixed point.
+  struct GainRow {
+    double omega = 0;
+    std::optional<double> dominant;
+    double transverse = 0;
+  };
+  std::vector<GainRow> gain_rows;
+  for (double omega : {10.0, 20.0, 40.0}) {
+    models::hzd::WalkerOptions wo = walker.options();
+    wo.gains = control::PdGains::second_order(4, omega, option(sc.parameters, "zeta"));
+    const FiveLinkWalker w(walker.biped_shared(), walker.gait(), wo);
+    analysis::PoincareMap gmap(w.system(), analysis::Section::event("stance", models::hzd::kImpactGuard),
+                               map_options(orbit_rtol));
+    analysis::OrbitOptions go;
+    go.tolerance = 1e-10;
+    const auto o = analysis::find_periodic_orbit(gmap, w.surface_state(w.gait().theta_minus, l1_star), go);
+    GainRow row;
+    row.omega = omega;
+    if (o.converged) {
+      row.dominant = o.floquet.multipliers(0).real();
+      row.transverse = std::abs(o.floquet.multipliers(1));
+    }
+    gain_rows.push_back(row);
+  }
+
   // Contact checks: one period from the fixed point, and the scenario's own run.
   std::string orbit_violations = "not computed (no orbit)";
   if (orbit.converged) {
@@ -347,6 +373,14 @@ StudyOutput run_hzd_study(const StudyContext& ctx, const models::ParameterSet& o
      << "; period " << format_rounded(orbit.period, 10) << " s; " << orbit.map_evaluations
      << " map evaluations\n";
   md << "- transverse multipliers (variational): " << transverse << "\n";
+  md << "- against the PD gains (same gait, K_P = ω² I, K_D = 2ζω I, ζ = "
+     << format_rounded(option(sc.parameters, "zeta"), 3) << "): ";
+  for (const GainRow& g : gain_rows)
+    md << "ω = " << format_rounded(g.omega, 3) << " rad/s: dominant " << opt(g.dominant, 10)
+       << ", largest transverse |λ| " << format_rounded(g.transverse, 4) << "; ";
+  md << "the dominant multiplier is δ0² whatever the gains (the zero dynamics do not depend on them), the "
+        "transverse "
+        "ones shrink as the gains grow\n";
   if (fd_eigs.size() > 1)
     md << "- transverse multipliers (finite differences): " << complex_list(fd_eigs, 1) << "\n";
   md << "- contact and posture checks (Bauer2016 eqs. (21)-(24)) along one period of the orbit: "

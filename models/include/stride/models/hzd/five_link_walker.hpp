@@ -82,6 +82,7 @@ class FiveLinkWalker {
   FiveLinkWalker& operator=(const FiveLinkWalker&) = delete;
 
   [[nodiscard]] const multibody::FiveLinkBiped& biped() const { return *biped_; }
+  [[nodiscard]] const std::shared_ptr<const multibody::FiveLinkBiped>& biped_shared() const { return biped_; }
   [[nodiscard]] const HzdGait& gait() const { return gait_; }
   [[nodiscard]] const WalkerOptions& options() const { return options_; }
   [[nodiscard]] const control::IoLinearizingController& controller() const { return *controller_; }
