@@ -1,0 +1,605 @@
+#include "stride/models/slip/vslip_feet.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "stride/hybrid/autodiff.hpp"
+
+namespace stride::models::slip {
+
+using hybrid::VectorT;
+using Vec = Eigen::VectorXd;
+using VecIn = Eigen::Ref<const Eigen::VectorXd>;
+
+namespace {
+
+constexpr double kHalfPi = std::numbers::pi / 2.0;
+
+void check_size(const char* what, Eigen::Index got, Eigen::Index a, Eigen::Index b) {
+  if (got != a && got != b) {
+    std::ostringstream msg;
+    msg << what << ": expected " << a << " or " << b << " entries, got " << got;
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+// ---- templated pieces (double and AutoDiff) used by energies, guards and resets
+
+template <class T>
+T ds_energy_t(const VslipFeetParams& p, const VectorT<T>& x) {
+  return detail::double_support_energy_t(p, x);
+}
+
+template <class T>
+T feet_energy_t(const VslipFeetParams& p, const VectorT<T>& x) {
+  using std::sin;
+  using std::sqrt;
+  const double m = p.swing_body_mass();
+  const double jc = p.com_inertia();
+  const T l1 = sqrt((x[0] - x[6]) * (x[0] - x[6]) + x[1] * x[1]);
+  const T e1 = p.rest_length - l1;
+  return (x[3] * x[3] + x[4] * x[4]) / (2.0 * m) + x[5] * x[5] / (2.0 * jc) +
+         m * p.gravity * (x[1] - p.com_offset() * sin(x[2])) + 0.5 * p.stiffness * e1 * e1;
+}
+
+/// q̇ = S⁻¹ M⁻¹ p for the single-support state.
+template <class T>
+void feet_qdot_t(const VslipFeetParams& p, const VectorT<T>& x, T& qd1, T& qd2, T& qd3) {
+  using std::cos;
+  using std::sin;
+  const double m = p.swing_body_mass();
+  const double d = p.com_offset();
+  const T v1 = x[3] / m;
+  const T v2 = x[4] / m;
+  const T v3 = x[5] / p.com_inertia();
+  qd1 = v1 - d * sin(x[2]) * v3;
+  qd2 = v2 + d * cos(x[2]) * v3;
+  qd3 = v3;
+}
+
+template <class T>
+VectorT<T> touchdown_map_t(const VslipFeetParams& p, const VectorT<T>& x) {
+  using std::cos;
+  T qd1, qd2, qd3;
+  feet_qdot_t(p, x, qd1, qd2, qd3);
+  const bool audit = x.size() == kFeetSingleSupportDim + kAuditStates;
+  VectorT<T> y(audit ? kDoubleSupportDim + kAuditStates : kDoubleSupportDim);
+  y[0] = x[0];
+  y[1] = x[1];
+  y[2] = p.hip_mass * qd1;
+  y[3] = p.hip_mass * qd2;
+  y[4] = x[6];
+  y[5] = x[0] - p.rest_length * cos(x[2]);
+  if (audit) {
+    const int a = kFeetSingleSupportDim;
+    const int b = kDoubleSupportDim;
+    const VectorT<T> ys = y.head(kDoubleSupportDim);
+    const T loss = feet_energy_t(p, VectorT<T>(x.head(kFeetSingleSupportDim))) - ds_energy_t(p, ys);
+    y[b + 0] = x[a + 0];
+    y[b + 1] = x[a + 1];
+    y[b + 2] = x[a + 2] + loss;
+    y[b + 3] = x[a + 3];
+    y[b + 4] = x[a + 4];
+  }
+  return y;
+}
+
+template <class T>
+VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T>& x) {
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  const double m = p.swing_body_mass();
+  const double d = p.com_offset();
+  const double jc = p.com_inertia();
+  const T qd1 = x[2] / p.hip_mass;
+  const T qd2 = x[3] / p.hip_mass;
+  const T dx = x[0] - x[4];
+  const T q2 = x[1];
+  const T q3 = atan2(q2, dx);
+  const T s3 = sin(q3);
+  const T c3 = cos(q3);
+  const T qd3 = -qd1 / (p.rest_length * s3);  // ċ = q̇1 + L0 sin q3 q̇3 = 0
+  const bool audit = x.size() == kDoubleSupportDim + kAuditStates;
+  VectorT<T> y(audit ? kFeetSingleSupportDim + kAuditStates : kFeetSingleSupportDim);
+  y[0] = x[0] - step;
+  y[1] = x[1];
+  y[2] = q3;
+  y[3] = m * (qd1 + d * s3 * qd3);
+  y[4] = m * (qd2 - d * c3 * qd3);
+  y[5] = jc * qd3;
+  y[6] = x[5] - step;
+  y[7] = T(0.0);
+  y[8] = q3;
+  if (audit) {
+    const int a = kDoubleSupportDim;
+    const int b = kFeetSingleSupportDim;
+    const VectorT<T> ys = y.head(kFeetSingleSupportDim);
+    const T gain = feet_energy_t(p, ys) - ds_energy_t(p, VectorT<T>(x.head(kDoubleSupportDim)));
+    y[b + 0] = x[a + 0];
+    y[b + 1] = x[a + 1];
+    y[b + 2] = x[a + 2];
+    y[b + 3] = x[a + 3] + gain;
+    y[b + 4] = x[a + 4] + step;
+  }
+  return y;
+}
+
+double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+}  // namespace
+
+// ---------------------------------------------------------------- parameters
+
+void VslipFeetParams::validate() const {
+  SlipParams::validate();
+  if (!(foot_mass > 0.0) || !(kappa_a > 0.0) || !(kappa_w > 0.0))
+    throw std::invalid_argument("VslipFeetParams: foot_mass, kappa_a and kappa_w must be > 0");
+}
+
+double VslipFeetParams::com_offset() const { return foot_mass * rest_length / (hip_mass + foot_mass); }
+
+double VslipFeetParams::com_inertia() const {
+  const double d = com_offset();
+  return hip_mass * d * d + foot_mass * (rest_length - d) * (rest_length - d);
+}
+
+// ---------------------------------------------------------------- double support
+
+double double_support_energy(const VslipFeetParams& params, const VecIn& x) {
+  check_size("double_support_energy", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+  return ds_energy_t<double>(params, Vec(x.head(kDoubleSupportDim)));
+}
+
+namespace {
+/// Drift accelerations a0, input map G (q̈ = a0 + G u) and the input matrix B of the V-SLIP.
+struct DsTerms {
+  Eigen::Vector2d qd;
+  Eigen::Vector2d a0;
+  Eigen::Matrix2d b;  // columns: ∂φ_r/∂q, ∂φ_f/∂q
+};
+
+DsTerms ds_terms(const VslipFeetParams& p, const VecIn& x) {
+  DsTerms t;
+  const double l0 = p.rest_length;
+  t.qd << x[2] / p.hip_mass, x[3] / p.hip_mass;
+  Eigen::Vector2d dv(0.0, p.hip_mass * p.gravity);
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d r(x[0] - x[4 + i], x[1]);
+    const double l = r.norm();
+    dv += p.stiffness * (l - l0) * r / l;  // ∂(½k0(L0 − L)²)/∂q
+    t.b.col(i) = (l0 - l) * r / l;         // ∂φ/∂q, φ = −½(L0 − L)²
+  }
+  t.a0 = -dv / p.hip_mass;
+  return t;
+}
+}  // namespace
+
+Eigen::Vector2d double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
+                                       bool band) {
+  check_size("double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+  const DsTerms t = ds_terms(p, x);
+  const Eigen::Matrix2d g = t.b / p.hip_mass;
+  const double q1 = x[0];
+  const double s = ref.height_slope(q1);
+  const double h1 = ref.height(q1) - x[1];
+  const double lf_h1 = s * t.qd[0] - t.qd[1];
+  const double lf2_h1 = ref.height_curvature(q1) * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
+  const Eigen::RowVector2d a1 = s * g.row(0) - g.row(1);
+  const double v1 = lf2_h1 + p.kappa_d * lf_h1 + p.kappa_p * h1;
+  Eigen::Vector2d u;
+  if (band) {
+    u = -a1.transpose() * (v1 / a1.squaredNorm());  // eq. (9), Euclidean pseudo-inverse
+  } else {
+    const double h2 = ref.speed(q1) - t.qd[0];
+    const double lf_h2 = ref.speed_slope(q1) * t.qd[0] - t.a0[0];
+    Eigen::Matrix2d a;
+    a.row(0) = a1;
+    a.row(1) = -g.row(0);
+    u = -a.partialPivLu().solve(Eigen::Vector2d(v1, lf_h2 + p.kappa_v * h2));  // eq. (10)
+  }
+  const double lo = p.stiffness_min - p.stiffness;
+  const double hi = p.stiffness_max - p.stiffness;
+  return {clip(u[0], lo, hi), clip(u[1], lo, hi)};
+}
+
+void double_support_rhs(const VslipFeetParams& p, const HipReference& ref, bool band, const VecIn& x,
+                        Eigen::Ref<Eigen::VectorXd> dx) {
+  check_size("double_support_rhs", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+  const DsTerms t = ds_terms(p, x);
+  const Eigen::Vector2d u = double_support_control(p, ref, x, band);
+  const Eigen::Vector2d force = p.hip_mass * t.a0 + t.b * u;  // ṗ = −∂H/∂q + B u (eq. (5))
+  dx.setZero();
+  dx[0] = t.qd[0];
+  dx[1] = t.qd[1];
+  dx[2] = force[0];
+  dx[3] = force[1];
+  if (dx.size() > kDoubleSupportDim) {
+    const double power = u.dot(t.b.transpose() * t.qd);  // ⟨u|y⟩, y = Bᵀ ∂H/∂p
+    dx[kDoubleSupportDim + 0] = std::abs(power);
+    dx[kDoubleSupportDim + 1] = power;
+  }
+}
+
+// ---------------------------------------------------------------- single support (feet)
+
+Eigen::Matrix3d feet_velocity_map(const VslipFeetParams& p, double q3) {
+  const double d = p.com_offset();
+  Eigen::Matrix3d s;
+  s << 1.0, 0.0, d * std::sin(q3), 0.0, 1.0, -d * std::cos(q3), 0.0, 0.0, 1.0;
+  return s;
+}
+
+Eigen::Matrix3d feet_body_mass(const VslipFeetParams& p) {
+  return Eigen::Vector3d(p.swing_body_mass(), p.swing_body_mass(), p.com_inertia()).asDiagonal();
+}
+
+Eigen::Matrix3d feet_generalized_mass(const VslipFeetParams& p, double q3) {
+  const Eigen::Matrix3d s = feet_velocity_map(p, q3);
+  return s.transpose() * feet_body_mass(p) * s;
+}
+
+Eigen::Matrix<double, 6, 6> feet_interconnection(const VslipFeetParams& p, const VecIn& x) {
+  check_size("feet_interconnection", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
+  const double d = p.com_offset();
+  const double q3 = x[2];
+  const Eigen::Matrix3d s = feet_velocity_map(p, q3);
+  const Eigen::Matrix3d si = s.inverse();
+  // Sᵀp = (p1, p2, d sin q3 p1 − d cos q3 p2 + p3); D = ∂(Sᵀp)/∂q (p fixed).
+  Eigen::Matrix3d dm = Eigen::Matrix3d::Zero();
+  dm(2, 2) = d * std::cos(q3) * x[3] + d * std::sin(q3) * x[4];
+  Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
+  j.topRightCorner<3, 3>() = si;
+  j.bottomLeftCorner<3, 3>() = -si.transpose();
+  j.bottomRightCorner<3, 3>() = si.transpose() * (dm.transpose() - dm) * si;
+  return j;
+}
+
+Eigen::Matrix<double, 6, 2> feet_input_matrix(const VslipFeetParams& p, const VecIn& x) {
+  check_size("feet_input_matrix", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
+  const Eigen::Vector2d r(x[0] - x[6], x[1]);
+  const double l = r.norm();
+  Eigen::Matrix<double, 3, 2> bq = Eigen::Matrix<double, 3, 2>::Zero();
+  bq.block<2, 1>(0, 0) = (p.rest_length - l) * r / l;
+  bq(2, 1) = 1.0;
+  Eigen::Matrix<double, 6, 2> b = Eigen::Matrix<double, 6, 2>::Zero();
+  b.bottomRows<3>() = feet_velocity_map(p, x[2]).inverse().transpose() * bq;
+  return b;
+}
+
+double feet_single_support_energy(const VslipFeetParams& p, const VecIn& x) {
+  check_size("feet_single_support_energy", x.size(), kFeetSingleSupportDim,
+             kFeetSingleSupportDim + kAuditStates);
+  return feet_energy_t<double>(p, Vec(x.head(kFeetSingleSupportDim)));
+}
+
+Eigen::Matrix<double, 6, 1> feet_energy_gradient(const VslipFeetParams& p, const VecIn& x) {
+  check_size("feet_energy_gradient", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
+  const double m = p.swing_body_mass();
+  const Eigen::Vector2d r(x[0] - x[6], x[1]);
+  const double l = r.norm();
+  Eigen::Matrix<double, 6, 1> g;
+  g[0] = p.stiffness * (l - p.rest_length) * r[0] / l;
+  g[1] = m * p.gravity + p.stiffness * (l - p.rest_length) * r[1] / l;
+  g[2] = -m * p.gravity * p.com_offset() * std::cos(x[2]);
+  g[3] = x[3] / m;
+  g[4] = x[4] / m;
+  g[5] = x[5] / p.com_inertia();
+  return g;
+}
+
+Eigen::Vector3d feet_joint_velocity(const VslipFeetParams& p, const VecIn& x) {
+  check_size("feet_joint_velocity", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
+  const Vec xv = x;
+  double a, b, c;
+  feet_qdot_t<double>(p, xv, a, b, c);
+  return {a, b, c};
+}
+
+Eigen::Vector2d feet_foot_velocity(const VslipFeetParams& p, const VecIn& x) {
+  const Eigen::Vector3d qd = feet_joint_velocity(p, x);
+  return {qd[0] + p.rest_length * std::sin(x[2]) * qd[2], qd[1] - p.rest_length * std::cos(x[2]) * qd[2]};
+}
+
+namespace {
+/// q̈ = a0 + G u from the port-Hamiltonian form (13): q̈ = d/dt(S⁻¹v) = (d S⁻¹/dt) v + S⁻¹M⁻¹ṗ.
+void feet_accelerations(const VslipFeetParams& p, const VecIn& x, Eigen::Vector3d& qd, Eigen::Vector3d& a0,
+                        Eigen::Matrix<double, 3, 2>& g) {
+  const Eigen::Matrix<double, 6, 1> grad = feet_energy_gradient(p, x);
+  const Eigen::Matrix<double, 6, 6> j = feet_interconnection(p, x);
+  const Eigen::Matrix<double, 6, 2> b = feet_input_matrix(p, x);
+  const Eigen::Matrix<double, 6, 1> drift = j * grad;
+  qd = drift.head<3>();
+  const double d = p.com_offset();
+  const double q3 = x[2];
+  const Eigen::Vector3d v = grad.tail<3>();
+  const Eigen::Matrix3d si = feet_velocity_map(p, q3).inverse();
+  const Eigen::Matrix3d minv = feet_body_mass(p).inverse();
+  Eigen::Vector3d sdot_v(-d * std::cos(q3) * qd[2] * v[2], -d * std::sin(q3) * qd[2] * v[2], 0.0);
+  a0 = sdot_v + si * minv * drift.tail<3>();
+  g = si * minv * b.bottomRows<3>();
+}
+}  // namespace
+
+Eigen::Vector2d feet_single_support_control(const VslipFeetParams& p, const HipReference& ref,
+                                            const VecIn& x) {
+  check_size("feet_single_support_control", x.size(), kFeetSingleSupportDim,
+             kFeetSingleSupportDim + kAuditStates);
+  Eigen::Vector3d qd, a0;
+  Eigen::Matrix<double, 3, 2> g;
+  feet_accelerations(p, x, qd, a0, g);
+  const double q1 = x[0];
+  const double s = ref.height_slope(q1);
+  const double h1 = ref.height(q1) - x[1];
+  const double lf_h1 = s * qd[0] - qd[1];
+  const double lf2_h1 = ref.height_curvature(q1) * qd[0] * qd[0] + s * a0[0] - a0[1];
+  const MinimumJerk swing(x[8], std::numbers::pi - p.attack_angle, ref.single_support_time);
+  const ReferenceSample r3 = swing(x[7]);
+  const double h3 = r3.value - x[2];
+  const double lf_h3 = r3.rate - qd[2];
+  const double lf2_h3 = r3.acceleration - a0[2];
+  Eigen::Matrix2d a;
+  a.row(0) = s * g.row(0) - g.row(1);
+  a.row(1) = -g.row(2);
+  const Eigen::Vector2d v(lf2_h1 + p.kappa_d * lf_h1 + p.kappa_p * h1,
+                          lf2_h3 + p.kappa_w * lf_h3 + p.kappa_a * h3);
+  Eigen::Vector2d u = -a.partialPivLu().solve(v);  // eq. (14)
+  const double lo = p.stiffness_min - p.stiffness;
+  const double hi = p.stiffness_max - p.stiffness;
+  const double u1 = clip(u[0], lo, hi);
+  if (u1 != u[0]) {
+    // Keep the h3 row of (14) exact with the clipped stiffness: a(1,0) u1 + a(1,1) τ = −v(1).
+    u[1] = (-v[1] - a(1, 0) * u1) / a(1, 1);
+    u[0] = u1;
+  }
+  return u;
+}
+
+void feet_single_support_rhs(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
+                             Eigen::Ref<Eigen::VectorXd> dx) {
+  check_size("feet_single_support_rhs", x.size(), kFeetSingleSupportDim,
+             kFeetSingleSupportDim + kAuditStates);
+  const Eigen::Matrix<double, 6, 1> grad = feet_energy_gradient(p, x);
+  const Eigen::Matrix<double, 6, 2> b = feet_input_matrix(p, x);
+  const Eigen::Vector2d u = feet_single_support_control(p, ref, x);
+  const Eigen::Matrix<double, 6, 1> f = feet_interconnection(p, x) * grad + b * u;  // eq. (13)
+  dx.setZero();
+  dx.head<6>() = f;
+  dx[7] = 1.0;
+  if (dx.size() > kFeetSingleSupportDim) {
+    const double power = u.dot(b.transpose() * grad);  // ⟨u|y⟩, y = [0 Bᵀ]∇H
+    dx[kFeetSingleSupportDim + 0] = std::abs(power);
+    dx[kFeetSingleSupportDim + 1] = power;
+  }
+}
+
+Eigen::VectorXd feet_touchdown_map(const VslipFeetParams& p, const VecIn& x) {
+  check_size("feet_touchdown_map", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
+  return touchdown_map_t<double>(p, Vec(x));
+}
+
+Eigen::VectorXd feet_lift_off_map(const VslipFeetParams& p, double step_length, const VecIn& x) {
+  check_size("feet_lift_off_map", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+  return lift_off_map_t<double>(p, step_length, Vec(x));
+}
+
+// ---------------------------------------------------------------- the hybrid system
+
+namespace {
+
+template <class F>
+hybrid::Guard make_guard(std::string name, hybrid::Crossing dir, std::string target, F g) {
+  hybrid::Guard guard;
+  guard.name = std::move(name);
+  guard.direction = dir;
+  guard.target_mode = std::move(target);
+  hybrid::set_autodiff_guard(guard, g);
+  return guard;
+}
+
+}  // namespace
+
+void detail::add_double_support_modes(std::vector<hybrid::Mode>& modes, const VslipFeetParams& p,
+                                      const HipReference& ref, int dim, hybrid::Guard lift_off) {
+  const double l0 = p.rest_length;
+  const double le = p.transition_margin;
+  auto fall =
+      make_guard("fall", hybrid::Crossing::kFalling, "",
+                 [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> { return x[1] - 0.5 * l0; });
+  fall.terminal = true;
+  auto max_length = [](const auto& x) {
+    using std::sqrt;
+    using T = std::decay_t<decltype(x[0])>;
+    const T lr = sqrt((x[0] - x[4]) * (x[0] - x[4]) + x[1] * x[1]);
+    const T lf = sqrt((x[0] - x[5]) * (x[0] - x[5]) + x[1] * x[1]);
+    return lr > lf ? lr : lf;
+  };
+  hybrid::Mode band;
+  band.name = "double_support_band";
+  band.dimension = dim;
+  band.flow.rhs = [p, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    double_support_rhs(p, ref, true, x, dx);
+  };
+  auto deep = make_guard("deep", hybrid::Crossing::kRising, "double_support",
+                         [l0, le, max_length](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                           return (l0 - le) - max_length(x);
+                         });
+  auto front = make_guard("front_lift_off", hybrid::Crossing::kRising, "",
+                          [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                            using std::sqrt;
+                            return sqrt((x[0] - x[5]) * (x[0] - x[5]) + x[1] * x[1]) - l0;
+                          });
+  front.terminal = true;
+  band.guards = {std::move(lift_off), deep, front, fall};
+  hybrid::Mode ds;
+  ds.name = "double_support";
+  ds.dimension = dim;
+  ds.flow.rhs = [p, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    double_support_rhs(p, ref, false, x, dx);
+  };
+  auto to_band = make_guard("band", hybrid::Crossing::kRising, "double_support_band",
+                            [l0, le, max_length](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                              return max_length(x) - (l0 - le);
+                            });
+  ds.guards = {to_band, fall};
+  modes.push_back(std::move(band));
+  modes.push_back(std::move(ds));
+}
+
+hybrid::HybridSystem make_vslip_feet(const VslipFeetParams& p, const HipReference& ref,
+                                     const SwingModelOptions& options) {
+  p.validate();
+  ref.validate();
+  const int extra = options.audit ? kAuditStates : 0;
+  const double l0 = p.rest_length;
+  const double step = ref.step_length;
+
+  hybrid::Mode ss;
+  ss.name = "single_support";
+  ss.dimension = kFeetSingleSupportDim + extra;
+  ss.flow.rhs = [p, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    feet_single_support_rhs(p, ref, x, dx);
+  };
+  auto touchdown = make_guard("touchdown", hybrid::Crossing::kFalling, "double_support_band",
+                              [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                                using std::sin;
+                                using T = std::decay_t<decltype(x[0])>;
+                                const T a = x[2] > kHalfPi ? T(x[2]) : T(kHalfPi);
+                                return x[1] - l0 * sin(a);
+                              });
+  hybrid::set_autodiff_reset(touchdown, [p](auto, const auto& x) { return touchdown_map_t(p, x); });
+  auto flight = make_guard("flight", hybrid::Crossing::kRising, "",
+                           [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                             using std::sqrt;
+                             return sqrt((x[0] - x[6]) * (x[0] - x[6]) + x[1] * x[1]) - l0;
+                           });
+  flight.terminal = true;
+  auto fall =
+      make_guard("fall", hybrid::Crossing::kFalling, "",
+                 [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> { return x[1] - 0.5 * l0; });
+  fall.terminal = true;
+  ss.guards = {touchdown, flight, fall};
+
+  auto lift_off = make_guard("lift_off", hybrid::Crossing::kRising, "single_support",
+                             [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                               using std::sqrt;
+                               return sqrt((x[0] - x[4]) * (x[0] - x[4]) + x[1] * x[1]) - l0;
+                             });
+  hybrid::set_autodiff_reset(lift_off, [p, step](auto, const auto& x) { return lift_off_map_t(p, step, x); });
+  lift_off.terminal = options.terminal_lift_off;
+
+  std::vector<hybrid::Mode> modes;
+  modes.push_back(std::move(ss));
+  detail::add_double_support_modes(modes, p, ref, kDoubleSupportDim + extra, std::move(lift_off));
+  return hybrid::HybridSystem(std::move(modes));
+}
+
+Eigen::Vector3d feet_errors(const VslipFeetParams& p, const HipReference& ref, std::string_view mode,
+                            const VecIn& x) {
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  if (mode == "single_support") {
+    check_size("feet_errors", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
+    const Eigen::Vector3d qd = feet_joint_velocity(p, x);
+    const MinimumJerk swing(x[8], std::numbers::pi - p.attack_angle, ref.single_support_time);
+    h << ref.height(x[0]) - x[1], ref.speed(x[0]) - qd[0], swing(x[7]).value - x[2];
+  } else if (mode == "double_support" || mode == "double_support_band") {
+    check_size("feet_errors", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+    h << ref.height(x[0]) - x[1], ref.speed(x[0]) - x[2] / p.hip_mass, 0.0;
+  } else {
+    throw std::invalid_argument("feet_errors: unknown mode '" + std::string(mode) + "'");
+  }
+  return h;
+}
+
+Eigen::VectorXd reference_lift_off_state(const VslipFeetParams& p, const HipReference& ref) {
+  p.validate();
+  ref.validate();
+  const double l0 = p.rest_length;
+  // F(q1) = q1² + q2*(q1)² − L0² on the forward half of the step, Newton from the SLIP guess.
+  double q1 = l0 * std::cos(p.attack_angle);
+  for (int it = 0; it < 50; ++it) {
+    const double h = ref.height(q1);
+    const double f = q1 * q1 + h * h - l0 * l0;
+    const double df = 2.0 * q1 + 2.0 * h * ref.height_slope(q1);
+    const double dq = f / df;
+    q1 -= dq;
+    if (std::abs(dq) < 1e-14) break;
+  }
+  const double h = ref.height(q1);
+  if (!std::isfinite(q1) || std::abs(q1 * q1 + h * h - l0 * l0) > 1e-10 || q1 <= 0.0)
+    throw std::runtime_error("reference_lift_off_state: the rear leg does not reach L0 on the reference");
+  const double v1 = ref.speed(q1);
+  Eigen::VectorXd x(kDoubleSupportDim);
+  x << q1, h, p.hip_mass * v1, p.hip_mass * ref.height_slope(q1) * v1, 0.0, ref.step_length;
+  return x;
+}
+
+// ---------------------------------------------------------------- walking
+
+WalkResult walk_steps(const hybrid::HybridSystem& system, const Eigen::VectorXd& x0, int steps,
+                      const hybrid::SimulatorOptions& options,
+                      const std::function<double(const Eigen::VectorXd&)>& single_support_energy,
+                      double total_mass, double gravity) {
+  const int ss = system.mode_index("single_support");
+  const int dim = system.mode(ss).dimension;
+  const int base = dim - kAuditStates;
+  if (x0.size() != base) {
+    std::ostringstream msg;
+    msg << "walk_steps: expected " << base << " entries, got " << x0.size();
+    throw std::invalid_argument(msg.str());
+  }
+  if (steps < 1) throw std::invalid_argument("walk_steps: expected steps >= 1, got " + std::to_string(steps));
+  WalkResult result;
+  hybrid::SimulatorOptions opts = options;
+  opts.record_dense_output = false;
+  hybrid::Simulator sim(system, opts);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(dim);
+  x.head(base) = x0;
+  const double h0 = single_support_energy(x0);
+  double t = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const hybrid::SimulationResult r = sim.run(ss, t, x, t + 20.0);
+    if (r.status.reason != hybrid::StopReason::kTerminalEvent || r.trajectory.events.empty() ||
+        r.trajectory.events.back().guard_name != "lift_off") {
+      result.message =
+          "step " + std::to_string(k) + ": " + std::string(hybrid::to_string(r.status.reason)) +
+          (r.trajectory.events.empty() ? std::string() : " after " + r.trajectory.events.back().guard_name) +
+          " " + r.status.message;
+      break;
+    }
+    t = r.final_time;
+    x = r.final_state;
+    result.lift_off_times.push_back(t);
+    result.steps = k + 1;
+  }
+  result.ok = result.steps == steps;
+  result.time = t;
+  result.final_state = x.head(base);
+  const Eigen::VectorXd a = x.tail(kAuditStates);
+  result.abs_port_work = a[0];
+  result.port_work = a[1];
+  result.touchdown_loss = a[2];
+  result.lift_off_gain = a[3];
+  result.distance = x[0] + a[4] - x0[0];
+  result.average_speed = t > 0.0 ? result.distance / t : 0.0;
+  result.cost_of_transport = result.distance > 0.0 ? a[0] / (total_mass * gravity * result.distance) : 0.0;
+  result.energy_change = single_support_energy(result.final_state) - h0;
+  const double exchanged = a[0] + a[2] + a[3];
+  result.audit_residual =
+      exchanged > 0.0 ? std::abs(result.energy_change - (a[1] - a[2] + a[3])) / exchanged : 0.0;
+  return result;
+}
+
+WalkResult walk_vslip_feet(const VslipFeetParams& p, const HipReference& ref, const Eigen::VectorXd& x0,
+                           int steps, const hybrid::SimulatorOptions& options) {
+  const hybrid::HybridSystem system = make_vslip_feet(p, ref, {.audit = true, .terminal_lift_off = true});
+  return walk_steps(
+      system, x0, steps, options, [p](const Eigen::VectorXd& x) { return feet_single_support_energy(p, x); },
+      p.total_mass(), p.gravity);
+}
+
+}  // namespace stride::models::slip
