@@ -21,7 +21,7 @@ MinimumJerk::MinimumJerk(double start, double end, double duration)
 
 ReferenceSample MinimumJerk::operator()(double tau) const {
   ReferenceSample r;
-  if (tau <= 0.0) {
+  if (tau < 0.0) {
     r.value = start_;
     return r;
   }
@@ -72,7 +72,7 @@ QuadraticRetraction::QuadraticRetraction(double start, double rest_length, doubl
 
 ReferenceSample QuadraticRetraction::operator()(double tau) const {
   ReferenceSample r;
-  if (tau <= 0.0) {
+  if (tau < 0.0) {
     r.value = b0_;
     return r;
   }
@@ -80,6 +80,11 @@ ReferenceSample QuadraticRetraction::operator()(double tau) const {
     r.value = end_;
     return r;
   }
+  return polynomial(tau);
+}
+
+ReferenceSample QuadraticRetraction::polynomial(double tau) const {
+  ReferenceSample r;
   r.value = b0_ + tau * (b1_ + tau * b2_);
   r.rate = b1_ + 2.0 * b2_ * tau;
   r.acceleration = 2.0 * b2_;

@@ -216,7 +216,7 @@ Eigen::Vector2d knees_foot_velocity(const VslipKneesParams& params, const VecIn&
 }
 
 Eigen::Vector3d knees_single_support_control(const VslipKneesParams& kp, const HipReference& ref,
-                                             const VecIn& x) {
+                                             const VecIn& x, SwingPhase phase) {
   check_size("knees_single_support_control", x.size(), kN, kN + kAuditStates);
   const VslipFeetParams& p = kp.base;
   const KneesTerms t = knees_terms(kp, x);
@@ -226,8 +226,23 @@ Eigen::Vector3d knees_single_support_control(const VslipKneesParams& kp, const H
   const double lf_h1 = s * t.qd[0] - t.qd[1];
   const double lf2_h1 = ref.height_curvature(q1) * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
   const double tsw = ref.single_support_time;
-  const ReferenceSample r3 = MinimumJerk(x[10], std::numbers::pi - p.attack_angle, tsw)(x[9]);
-  const ReferenceSample r4 = QuadraticRetraction(x[11], p.rest_length, kp.retraction, tsw)(x[9]);
+  const MinimumJerk q3ref(x[10], std::numbers::pi - p.attack_angle, tsw);
+  const QuadraticRetraction q4ref(x[11], p.rest_length, kp.retraction, tsw);
+  ReferenceSample r3, r4;
+  switch (phase) {
+    case SwingPhase::kByClock:
+      r3 = q3ref(x[9]);
+      r4 = q4ref(x[9]);
+      break;
+    case SwingPhase::kSwing:  // min-jerk: C² at T_swing, so holding it changes no input
+      r3 = q3ref(x[9]);
+      r4 = q4ref.polynomial(x[9]);
+      break;
+    case SwingPhase::kHold:
+      r3 = q3ref(tsw);
+      r4 = q4ref(tsw);
+      break;
+  }
   Eigen::Matrix3d a;
   a.row(0) = s * t.g.row(0) - t.g.row(1);
   a.row(1) = -t.g.row(2);
@@ -248,10 +263,10 @@ Eigen::Vector3d knees_single_support_control(const VslipKneesParams& kp, const H
 }
 
 void knees_single_support_rhs(const VslipKneesParams& kp, const HipReference& ref, const VecIn& x,
-                              Eigen::Ref<Eigen::VectorXd> dx) {
+                              Eigen::Ref<Eigen::VectorXd> dx, SwingPhase phase) {
   check_size("knees_single_support_rhs", x.size(), kN, kN + kAuditStates);
   const KneesTerms t = knees_terms(kp, x);
-  const Eigen::Vector3d u = knees_single_support_control(kp, ref, x);
+  const Eigen::Vector3d u = knees_single_support_control(kp, ref, x, phase);
   dx.setZero();
   dx.head<4>() = t.qd;                   // q̇ = ∂H/∂p
   dx.segment<4>(4) = t.pdot0 + t.b * u;  // ṗ = −∂H/∂q + B u (eq. (18))
@@ -287,7 +302,8 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipRefer
                               [](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
                                 using std::sin;
                                 using T = std::decay_t<decltype(x[0])>;
-                                const T back = x[2] < kHalfPi ? T(kHalfPi - x[2]) : T(0.0);
+                                // (x[2] − x[2] keeps the AD derivative vector sized in the front half)
+                                const T back = x[2] < kHalfPi ? T(kHalfPi - x[2]) : T(x[2] - x[2]);
                                 return x[1] - x[3] * sin(x[2]) + kMask * back * back;
                               });
   hybrid::set_autodiff_reset(touchdown, [p](auto, const auto& x) { return touchdown_t(p, x); });
@@ -306,7 +322,7 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipRefer
                  [tsw](auto, const auto& x) -> std::decay_t<decltype(x[0])> { return x[9] - tsw; });
 
   auto rhs = [kp, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
-    knees_single_support_rhs(kp, ref, x, dx);
+    knees_single_support_rhs(kp, ref, x, dx, SwingPhase::kSwing);
   };
   hybrid::Mode ss;
   ss.name = "single_support";
@@ -316,7 +332,9 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipRefer
   hybrid::Mode hold;
   hold.name = "single_support_hold";
   hold.dimension = kN + extra;
-  hold.flow.rhs = rhs;
+  hold.flow.rhs = [kp, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    knees_single_support_rhs(kp, ref, x, dx, SwingPhase::kHold);
+  };
   hold.guards = {touchdown, flight, fall};
 
   auto lift_off = make_guard("lift_off", hybrid::Crossing::kRising, "single_support",

@@ -53,6 +53,9 @@ class QuadraticRetraction {
   /// \throws std::invalid_argument unless duration > 0, retraction ≥ 0 and values are finite.
   QuadraticRetraction(double start, double rest_length, double retraction, double duration);
   [[nodiscard]] ReferenceSample operator()(double tau) const;
+  /// The parabola itself at any τ (no hold), for the single-support mode whose end at T_swing is
+  /// an event.
+  [[nodiscard]] ReferenceSample polynomial(double tau) const;
   /// Coefficient b_i of τ^i (i = 0..2).
   [[nodiscard]] double coefficient(int i) const;
   [[nodiscard]] double duration() const { return duration_; }

@@ -49,6 +49,13 @@ struct VslipKneesParams {
 /// Dimension of the single-support state of the model with knees.
 inline constexpr int kKneesSingleSupportDim = 12;
 
+/// Which branch of the swing references the single-support flow uses.
+enum class SwingPhase {
+  kByClock,  ///< the parabola q4* while σ < T_swing, held at L0 afterwards
+  kSwing,    ///< the parabola at any σ (mode "single_support": its end is the swing_end event)
+  kHold,     ///< held references q3* = π − α0, q4* = L0 (mode "single_support_hold")
+};
+
 /// M(q) = Zᵀ M0 Z of eq. (17) (depends on q3, q4).
 Eigen::Matrix4d knees_mass_matrix(const VslipKneesParams& params, double q3, double q4);
 /// H = ½pᵀM⁻¹p + m_h g0 q2 + m_f g0 (q2 − q4 sin q3) + ½k0(L0 − L1)² (Sec. V-A) [J].
@@ -62,11 +69,13 @@ Eigen::Vector2d knees_foot_velocity(const VslipKneesParams& params,
                                     const Eigen::Ref<const Eigen::VectorXd>& x);
 /// Proposition 3 inputs (u1, τ1, τ2), eq. (19).
 Eigen::Vector3d knees_single_support_control(const VslipKneesParams& params, const HipReference& reference,
-                                             const Eigen::Ref<const Eigen::VectorXd>& x);
+                                             const Eigen::Ref<const Eigen::VectorXd>& x,
+                                             SwingPhase phase = SwingPhase::kByClock);
 /// ẋ of the closed-loop single-support state (eq. (18) with (19)), plus audit rates when x has
 /// 17 entries.
 void knees_single_support_rhs(const VslipKneesParams& params, const HipReference& reference,
-                              const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx);
+                              const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx,
+                              SwingPhase phase = SwingPhase::kByClock);
 /// Touchdown map (Sec. V-B), single support → double support.
 Eigen::VectorXd knees_touchdown_map(const VslipKneesParams& params,
                                     const Eigen::Ref<const Eigen::VectorXd>& x);
