@@ -11,9 +11,16 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "stride/analysis/periodic_orbit.hpp"
 
@@ -321,6 +328,89 @@ TEST(SlipFeet, CvodeAndOdeintAgreeOnOneStep) {
   EXPECT_NEAR(a.time, b.time, 1e-7);
   EXPECT_LT((a.final_state - b.final_state).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(a.abs_port_work, b.abs_port_work, 1e-6);
+}
+
+/// The numbers of the array after `"key": [` in a JSON text (the peer's flat output).
+std::vector<double> json_array(const std::string& text, const std::string& key) {
+  std::vector<double> v;
+  const auto at = text.find("\"" + key + "\"");
+  if (at == std::string::npos) return v;
+  std::istringstream in(text.substr(text.find('[', at) + 1));
+  double d;
+  char sep;
+  while (in >> d) {
+    v.push_back(d);
+    if (!(in >> sep) || sep == ']') break;
+  }
+  return v;
+}
+
+/// The number after `"key": ` in a JSON text.
+double json_number(const std::string& text, const std::string& key) {
+  const auto at = text.find("\"" + key + "\"");
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(text.substr(text.find(':', at) + 1));
+}
+
+/// Runs bench/peers/vslip_feet_peer.py on `input` in `mode`; empty when python3 or scipy is missing.
+std::string run_peer(const std::string& input, const std::string& mode) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(__FILE__).parent_path().parent_path().parent_path().parent_path();
+  const fs::path script = root / "bench" / "peers" / "vslip_feet_peer.py";
+  if (!fs::exists(script) || std::system("/usr/bin/python3 -c 'import scipy' > /dev/null 2>&1") != 0)
+    return {};
+  const fs::path dir = fs::temp_directory_path();
+  const std::string tag = std::to_string(reinterpret_cast<std::uintptr_t>(&input));
+  const fs::path in = dir / ("stride_feet_peer_in_" + tag + ".json");
+  const fs::path out = dir / ("stride_feet_peer_out_" + tag + ".json");
+  std::ofstream(in) << input;
+  const std::string cmd = "/usr/bin/python3 " + script.string() + " " + in.string() + " --mode " + mode +
+                          " --repeat 1 --rtol 1e-10 --atol 1e-12 --method DOP853 > " + out.string();
+  const int rc = std::system(cmd.c_str());
+  std::ifstream o(out);
+  std::stringstream text;
+  text << o.rdbuf();
+  fs::remove(in);
+  fs::remove(out);
+  return rc == 0 ? text.str() : std::string("failed");
+}
+
+// The Python peer (scipy solve_ivp with events, same equations) agrees with Stride on one step
+// (lift-off to lift-off, post-reset state) and on one Poincaré map on the lift-off section.
+TEST(SlipFeet, PythonPeerAgreesOnAStepAndAPoincareMap) {
+  const VslipFeetParams& p = params();
+  const ReferenceGait gait = make_reference_gait(SlipParams{});
+  const auto sys = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(p, paper_reference()));
+  const Eigen::VectorXd section = lift_off_section_state(*sys, start_state(), 3);
+  const std::string input = vslip_feet_peer_json(p, gait, start_state(), section);
+  const std::string step_out = run_peer(input, "step");
+  if (step_out.empty()) GTEST_SKIP() << "no /usr/bin/python3 with scipy";
+  hybrid::SimulatorOptions tight;
+  tight.rtol = 1e-10;
+  tight.atol = 1e-12;
+  const WalkResult w = walk_vslip_feet(p, paper_reference(), start_state(), 1, tight);
+  ASSERT_TRUE(w.ok) << w.message;
+  const std::vector<double> peer_step = json_array(step_out, "state");
+  ASSERT_EQ(peer_step.size(), static_cast<size_t>(kFeetSingleSupportDim)) << step_out;
+  for (int i = 0; i < kFeetSingleSupportDim; ++i)
+    EXPECT_NEAR(peer_step[i], w.final_state[i], 1e-6) << "entry " << i;
+  const std::string map_out = run_peer(input, "poincare");
+  analysis::PoincareOptions po;
+  po.simulator = tight;
+  analysis::PoincareMap map(sys, analysis::Section::event("double_support_band", "lift_off"), po);
+  const analysis::PoincareReturn ret = map.evaluate(section);
+  ASSERT_TRUE(ret.ok()) << ret.message;
+  const std::vector<double> peer_map = json_array(map_out, "state");
+  ASSERT_EQ(peer_map.size(), static_cast<size_t>(kDoubleSupportDim)) << map_out;
+  for (int i = 0; i < kDoubleSupportDim; ++i) EXPECT_NEAR(peer_map[i], ret.state[i], 1e-6) << "entry " << i;
+  EXPECT_NEAR(json_number(map_out, "time"), ret.return_time, 1e-6);
+  double d_step = 0.0, d_map = 0.0;
+  for (int i = 0; i < kFeetSingleSupportDim; ++i)
+    d_step = std::max(d_step, std::abs(peer_step[i] - w.final_state[i]));
+  for (int i = 0; i < kDoubleSupportDim; ++i) d_map = std::max(d_map, std::abs(peer_map[i] - ret.state[i]));
+  std::printf("peer vs Stride: step max|dx| = %.2e, map max|dx| = %.2e, peer wall %.4f s per map\n", d_step,
+              d_map, json_number(map_out, "wall_time_per_call"));
+  EXPECT_NEAR(json_number(step_out, "time"), w.time, 1e-6);
 }
 
 TEST(SlipFeet, MisuseThrows) {
