@@ -122,6 +122,7 @@ HipReference hip_reference(const ReferenceGait& gait) {
   r.speed_slope = [g](double q1) { return g->speed_slope(q1); };
   r.step_length = g->step_length();
   r.single_support_time = g->single_support_time();
+  r.gait = g;
   r.validate();
   return r;
 }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "stride/hybrid/autodiff.hpp"
+#include "stride/models/slip/vslip.hpp"
 
 namespace stride::models::slip {
 
@@ -182,6 +183,16 @@ DsTerms ds_terms(const VslipFeetParams& p, const VecIn& x) {
 Eigen::Vector2d double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
                                        bool band) {
   check_size("double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+  if (ref.gait) {
+    const VslipPhase phase = band ? VslipPhase::kDoubleTouchdown : VslipPhase::kDouble;
+    return vslip_control(p, *ref.gait, phase, x.head(kDoubleSupportDim)).u;
+  }
+  return own_double_support_control(p, ref, x, band);
+}
+
+Eigen::Vector2d own_double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
+                                           bool band) {
+  check_size("own_double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
   const DsTerms t = ds_terms(p, x);
   const Eigen::Matrix2d g = t.b / p.hip_mass;
   const double q1 = x[0];

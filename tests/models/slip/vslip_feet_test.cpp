@@ -127,6 +127,24 @@ TEST(SlipFeet, BoltzmannHamelFormMatchesLagrangeEquations) {
   }
 }
 
+// The double-support phase is the V-SLIP's: this file's Proposition 1 (eqs. (9), (10)) equals
+// vslip_control() of vslip.hpp, which the model calls when the reference is a ReferenceGait.
+TEST(SlipFeet, DoubleSupportControllerIsTheVslipOne) {
+  const VslipFeetParams& p = params();
+  const HipReference& ref = paper_reference();
+  ASSERT_TRUE(ref.gait);
+  for (double q1 : {0.24, 0.3, 0.36, 0.44}) {
+    Eigen::VectorXd x(kDoubleSupportDim);
+    x << q1, 0.884, 16.5, -0.6, 0.0, ref.step_length;
+    for (bool band : {true, false}) {
+      const Eigen::Vector2d own = own_double_support_control(p, ref, x, band);
+      const Eigen::Vector2d theirs = double_support_control(p, ref, x, band);
+      EXPECT_NEAR((own - theirs).cwiseAbs().maxCoeff(), 0.0, 1e-9 * std::max(1.0, own.cwiseAbs().maxCoeff()))
+          << "q1 = " << q1 << (band ? " band" : " deep");
+    }
+  }
+}
+
 // Touchdown (compliant impact): the hip keeps its velocity and kinetic energy, the foot's kinetic
 // energy ½ m_f |v_foot|² is exactly what the stored energy loses, and the audit records it.
 TEST(SlipFeet, TouchdownMapKeepsHipEnergyAndDissipatesExactlyTheFootEnergy) {

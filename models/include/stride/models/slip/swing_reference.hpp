@@ -6,6 +6,7 @@
 /// (q2*(q1), q̇1*(q1)) of Proposition 1 in the form these models consume.
 
 #include <functional>
+#include <memory>
 
 #include "stride/models/slip/reference_gait.hpp"
 
@@ -85,7 +86,10 @@ struct HipReference {
   std::function<double(double)> speed;             ///< q̇1*(q1) [m/s]
   std::function<double(double)> speed_slope;       ///< dq̇1*/dq1 [1/s]
   double step_length = 0.0;                        ///< period in q1 [m]
-  double single_support_time = 0.0;                ///< nominal T_swing [s]
+  /// The V-SLIP reference gait these functions come from, if any (set by hip_reference()); the
+  /// double-support phase then calls the V-SLIP's own Proposition 1 controller (vslip.hpp).
+  std::shared_ptr<const ReferenceGait> gait;
+  double single_support_time = 0.0;  ///< nominal T_swing [s]
 
   /// \throws std::invalid_argument when a function is missing or a length/time is not > 0.
   void validate() const;

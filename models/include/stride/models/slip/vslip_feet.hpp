@@ -101,9 +101,16 @@ inline constexpr int kFeetSingleSupportDim = 9;
 double double_support_energy(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// Proposition 1 inputs (u1, u2) of the double-support phase: eq. (9) with the Moore–Penrose
-/// pseudo-inverse when `band`, eq. (10) otherwise; clipped to the stiffness bounds (6).
+/// pseudo-inverse when `band`, eq. (10) otherwise; clipped to the stiffness bounds (6). When
+/// `reference.gait` is set this is the V-SLIP's own controller, vslip_control() of vslip.hpp (same
+/// state layout (q1, q2, p1, p2, c_rear, c_front)); otherwise (synthetic references) the same laws
+/// evaluated here — `own_double_support_control`, which the tests check against vslip_control().
 Eigen::Vector2d double_support_control(const VslipFeetParams& params, const HipReference& reference,
                                        const Eigen::Ref<const Eigen::VectorXd>& x, bool band);
+
+/// Proposition 1 evaluated by this file (the path for references without a ReferenceGait).
+Eigen::Vector2d own_double_support_control(const VslipFeetParams& params, const HipReference& reference,
+                                           const Eigen::Ref<const Eigen::VectorXd>& x, bool band);
 
 /// ẋ of the closed-loop double-support state (first 6 entries) and, when `dx` is longer, the
 /// audit rates (|⟨u|y⟩|, ⟨u|y⟩, 0, 0, 0). `x` and `dx` have the same size (6 or 11).
