@@ -408,7 +408,9 @@ hybrid::Guard make_guard(std::string name, hybrid::Crossing dir, std::string tar
   guard.name = std::move(name);
   guard.direction = dir;
   guard.target_mode = std::move(target);
-  hybrid::set_autodiff_guard(guard, g);
+  hybrid::set_autodiff_guard(guard, g);  // ∂g/∂x by forward AD
+  // The value straight on the solver's view of x (no copy: guards run at every step).
+  guard.function = [g](double t, hybrid::VecRef x) { return static_cast<double>(g(t, x)); };
   return guard;
 }
 
