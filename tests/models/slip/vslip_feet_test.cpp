@@ -469,6 +469,24 @@ TEST(SlipFeet, GuardGradientsAndResetJacobiansMatchFiniteDifferences) {
   EXPECT_GE(checked, 4);
 }
 
+// Limit check: with a light foot (m_f = 0.1 kg instead of 2.5 kg) the model approaches the V-SLIP
+// of Sec. III, which tracks the passive reference gait: the average speed tends to the
+// reference's D/T (1.18 m/s) and the cost of transport to the V-SLIP's near-zero value (the
+// paper's 3·10⁻³). Measured: about 1.16 m/s and CoT 0.02.
+TEST(SlipFeet, LightFootLimitApproachesTheVslip) {
+  VslipFeetParams light = params();
+  light.foot_mass = 0.1;
+  const HipReference& ref = paper_reference();
+  const Eigen::VectorXd x0 = feet_lift_off_map(light, ref.step_length, reference_lift_off_state(light, ref));
+  const WalkResult settle = walk_vslip_feet(light, ref, x0, 10);
+  ASSERT_TRUE(settle.ok) << settle.message;
+  const WalkResult w = walk_vslip_feet(light, ref, settle.final_state, 10);
+  ASSERT_TRUE(w.ok) << w.message;
+  const double v_ref = ref.gait->average_speed();
+  EXPECT_NEAR(w.average_speed, v_ref, 0.03 * v_ref);
+  EXPECT_LT(w.cost_of_transport, 0.05);
+}
+
 TEST(SlipFeet, MisuseThrows) {
   EXPECT_THROW(feet_single_support_energy(params(), Eigen::VectorXd::Zero(5)), std::invalid_argument);
   EXPECT_THROW(feet_touchdown_map(params(), Eigen::VectorXd::Zero(6)), std::invalid_argument);
