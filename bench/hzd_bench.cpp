@@ -102,30 +102,21 @@ stride::hybrid::SimulatorOptions step_options() {
   return o;
 }
 
-// One step: from just after an impact to the next impact (the run stops there: max_events 1).
+// One step: from just after an impact to the next impact (the run stops there: max_events 1),
+// with CVODE BDF (argument 0) or Adams (1; the closed loop is not stiff at ω = 20 rad/s).
 void BM_ClosedLoopStepCvode(benchmark::State& state) {
   auto options = step_options();
   options.max_events = 1;
+  options.cvode_method =
+      state.range(0) == 0 ? stride::hybrid::CvodeMethod::kBdf : stride::hybrid::CvodeMethod::kAdams;
+  state.SetLabel(state.range(0) == 0 ? "bdf" : "adams");
   stride::hybrid::Simulator sim(setup().walker->system(), options);
   for (auto _ : state) {
     const auto r = sim.run(0, 0.0, setup().post_impact, 3.0);
     benchmark::DoNotOptimize(r.final_time);
   }
 }
-BENCHMARK(BM_ClosedLoopStepCvode)->Unit(benchmark::kMicrosecond);
-
-// The same step with CVODE's Adams method (the closed loop is not stiff at ω = 20 rad/s).
-void BM_ClosedLoopStepCvodeAdams(benchmark::State& state) {
-  auto options = step_options();
-  options.max_events = 1;
-  options.cvode_method = stride::hybrid::CvodeMethod::kAdams;
-  stride::hybrid::Simulator sim(setup().walker->system(), options);
-  for (auto _ : state) {
-    const auto r = sim.run(0, 0.0, setup().post_impact, 3.0);
-    benchmark::DoNotOptimize(r.final_time);
-  }
-}
-BENCHMARK(BM_ClosedLoopStepCvodeAdams)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ClosedLoopStepCvode)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // The closed form of one gait: V0 on 401 trapezoidal points (eq. (56)), δ0 (eq. (58)), the
 // fixed point, multiplier and upper basin bound (eqs. (60)-(63)).
