@@ -46,7 +46,7 @@ analysis::PoincareOptions map_options(double rtol) {
   o.simulator.rtol = rtol;
   o.simulator.atol = rtol * 0.1;
   o.max_time = 3.0;
-  o.failure_guards = {"hip_low", "stance_unilateral", "stance_friction", "reverse"};
+  o.failure_guards = {"hip_low", "scuff", "stance_unilateral", "stance_friction", "reverse"};
   return o;
 }
 

@@ -1,6 +1,7 @@
 #include "stride/models/hzd/five_link_walker.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -48,6 +49,15 @@ struct Scratch {
   Eigen::VectorXd force_x = Eigen::VectorXd::Zero(10);
   Eigen::Vector2d force = Eigen::Vector2d::Zero();
 };
+
+// Tree scratch for guards that need only the biped's kinematics.
+struct TreeScratch {
+  multibody::PlanarTreeWorkspace tree;
+};
+TreeScratch& scratch_for(const FiveLinkBiped& biped) {
+  thread_local TreeScratch s{biped.stance().make_workspace()};
+  return s;
+}
 
 Scratch& scratch(const control::IoLinearizingController& c, const FiveLinkBiped& biped) {
   thread_local Scratch s{c.make_workspace(), biped.augmented().make_workspace()};
@@ -136,6 +146,21 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
   };
 
   hybrid::Guard impact = multibody::make_impact_guard(biped_, "stance");
+  // The touchdown counts only with the swing foot ahead of the hip: g = r2y + max(0, x_hip − x2).
+  // Behind the hip the term keeps g positive, so a foot scuffing the ground mid-swing does not
+  // end the step; that case is the failure guard "scuff" below. Both are continuous; on the gait
+  // the foot lands well ahead of the hip, where the term and its gradient vanish.
+  auto ahead_margin = [biped_ptr = biped_](hybrid::VecRef x) {
+    TreeScratch& s = scratch_for(*biped_ptr);
+    return biped_ptr->swing_foot(x.head(5), s.tree).x() - biped_ptr->hip(x.head(5), s.tree).x();
+  };
+  if (!options_.phase_guard) {
+    impact.function = [biped_ptr = biped_, ahead_margin](double, hybrid::VecRef x) {
+      check_state(x, "impact guard");
+      TreeScratch& s = scratch_for(*biped_ptr);
+      return biped_ptr->swing_foot(x.head(5), s.tree).y() + std::max(0.0, -ahead_margin(x));
+    };
+  }
   if (options_.phase_guard) {
     // Bauer2016 eq. (20): θ − θ⁻ crossing zero downward (θ decreases during the step).
     impact.name = kPhaseGuard;
@@ -166,6 +191,17 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
     return biped_ptr->hip(x.head(5), s.io.tree).y() - self->options_.hip_min_fraction * leg;
   };
   stance.guards.push_back(std::move(hip_low));
+
+  hybrid::Guard scuff;
+  scuff.name = "scuff";
+  scuff.direction = hybrid::Crossing::kFalling;
+  scuff.terminal = true;
+  scuff.function = [biped_ptr = biped_, ahead_margin](double, hybrid::VecRef x) {
+    check_state(x, "scuff guard");
+    TreeScratch& s = scratch_for(*biped_ptr);
+    return biped_ptr->swing_foot(x.head(5), s.tree).y() + std::max(0.0, ahead_margin(x));
+  };
+  stance.guards.push_back(std::move(scuff));
 
   if (options_.contact_guards) {
     hybrid::Guard unilateral;

@@ -37,7 +37,7 @@ analysis::PoincareOptions map_options() {
   options.simulator.rtol = 1e-11;
   options.simulator.atol = 1e-12;
   options.max_time = 3.0;
-  options.failure_guards = {"hip_low", "stance_unilateral", "stance_friction", "reverse"};
+  options.failure_guards = {"hip_low", "scuff", "stance_unilateral", "stance_friction", "reverse"};
   return options;
 }
 
@@ -90,6 +90,28 @@ TEST(HzdWalker, RejectsInvalidInput) {
   spec.degree = 2;
   EXPECT_THROW(make_test_gait(*biped, spec), std::invalid_argument);
   EXPECT_THROW(control::PdGains::second_order(4, -1.0), std::invalid_argument);
+}
+
+// The touchdown is the impact only with the swing foot ahead of the hip; behind it (mid-swing
+// scuffing) the "scuff" failure guard takes it. Checked on the guard values at the two ends of
+// a step, where the foot is on the ground: behind the hip at θ⁺, ahead at θ⁻.
+TEST(HzdWalker, ImpactNeedsTheFootAheadOfTheHip) {
+  auto biped = make_biped(false);
+  const FiveLinkWalker walker(biped, make_test_gait(*biped, TestGaitSpec{}));
+  const auto& mode = walker.system()->mode(0);
+  const auto& impact = mode.guards[static_cast<std::size_t>(walker.system()->guard_index(0, kImpactGuard))];
+  const auto& scuff = mode.guards[static_cast<std::size_t>(walker.system()->guard_index(0, "scuff"))];
+  auto ws = biped->stance().make_workspace();
+  const Eigen::VectorXd start = walker.surface_state(walker.gait().theta_plus, -50.0);
+  const Eigen::VectorXd end = walker.surface_state(walker.gait().theta_minus, -50.0);
+  const double behind = biped->hip(start.head(5), ws).x() - biped->swing_foot(start.head(5), ws).x();
+  ASSERT_GT(behind, 0.1);
+  EXPECT_NEAR(impact.function(0.0, start), behind, 1e-9);  // r2y = 0 there
+  EXPECT_NEAR(scuff.function(0.0, start), 0.0, 1e-9);
+  const double ahead = biped->swing_foot(end.head(5), ws).x() - biped->hip(end.head(5), ws).x();
+  ASSERT_GT(ahead, 0.1);
+  EXPECT_NEAR(impact.function(0.0, end), 0.0, 1e-9);
+  EXPECT_NEAR(scuff.function(0.0, end), ahead, 1e-9);
 }
 
 class HzdRobots : public ::testing::TestWithParam<bool> {};

@@ -86,9 +86,10 @@ class FiveLinkWalker {
   [[nodiscard]] const HzdGait& gait() const { return gait_; }
   [[nodiscard]] const WalkerOptions& options() const { return options_; }
   [[nodiscard]] const control::IoLinearizingController& controller() const { return *controller_; }
-  /// Mode "stance" with 10 states; guards: "impact" (or "phase"), then the failure guards
-  /// "hip_low", "stance_unilateral", "stance_friction", "reverse" (terminal constraint guards,
-  /// no reset: they also fire when a step starts with the condition already violated).
+  /// Mode "stance" with 10 states; guards: "impact" (swing foot reaching the ground ahead of the
+  /// hip; or "phase", θ = θ⁻), then the failure guards "hip_low", "scuff" (the swing foot reaching
+  /// the ground behind the hip), "stance_unilateral", "stance_friction", "reverse" (terminal; all but scuff
+  /// constraint guards, no reset: they also fire when a step starts with the condition already violated).
   [[nodiscard]] std::shared_ptr<const hybrid::HybridSystem> system() const { return system_; }
 
   /// Closed-loop ẋ at x (10) and the torques u (4) [N m].
