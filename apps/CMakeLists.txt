@@ -16,7 +16,8 @@ add_executable(stride_cli
   mpi_basin.cpp
   scenario.cpp
   stability.cpp
-  study.cpp)
+  study.cpp
+  visser_study.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::models Stride::analysis tomlplusplus::tomlplusplus
                                          stride_warnings)

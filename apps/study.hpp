@@ -57,4 +57,7 @@ StudyOutput run_study(const StudyContext& context);
 /// The HZD cross-check study (hzd_study.cpp).
 StudyInfo hzd_study_info();
 
+/// The Visser SLIP / V-SLIP study (visser_study.cpp).
+StudyInfo visser_study_info();
+
 }  // namespace stride::cli

@@ -102,6 +102,7 @@ def simulate(o, backend=None):
 
 
 def check_simulate(o):
+    check_simulate_vslip(o)
     doc, files = simulate(o)
     check(doc["status"]["reason"] == "end_time" and doc["status"]["time"] == 3.7, f"status {doc['status']}")
     check(doc["solver"]["backend"] == "cvode" and doc["solver"]["rtol"] == 1e-12, f"solver {doc['solver']}")
@@ -137,6 +138,37 @@ def check_simulate(o):
     check(header[:6] == ["index", "time", "guard", "mode_before", "mode_after", "terminal"], f"events header {header}")
     check("velocity_before" in header and "velocity_after" in header, f"events header {header}")
     check(len(erows) == 11 and float(erows[0][1]) == t1, "events.csv matches events.json")
+
+
+def slip_energy(x):
+    """H of a V-SLIP single-support state (q1, q2, p1, p2, c1, ...), Visser et al. eq. (4), Table I."""
+    m, g, k0, l0 = 15.0, 9.81, 2000.0, 1.0
+    leg = math.hypot(x[0] - x[4], x[1])
+    return (x[2] ** 2 + x[3] ** 2) / (2 * m) + m * g * x[1] + 0.5 * k0 * (l0 - leg) ** 2
+
+
+def check_simulate_vslip(o):
+    """`stride simulate scenarios/visser_vslip.toml`: the V-SLIP walks (touchdowns and lift-offs
+    alternate), and at every lift-off the stored energy change equals the port work W_port
+    (state 6, ∫⟨u|y⟩dt): the port-Hamiltonian balance, to 1e-6 relative."""
+    out = fresh_dir(os.path.join(o.work, "vslip"))
+    p = run(["simulate", os.path.join(o.source, "scenarios", "visser_vslip.toml"), "--out", out], o.stride)
+    check(p.returncode == 0 and "end_time" in p.stdout, f"simulate visser_vslip: exit {p.returncode}, {p.stdout!r}")
+    with open(os.path.join(out, "visser_vslip_events.json")) as f:
+        doc = json.load(f)
+    header, rows = read_csv(os.path.join(out, "visser_vslip_trajectory.csv"))
+    # single support has 7 states; double support adds c2 (the unnamed 8th column)
+    check(header[3:10] == ["q1", "q2", "p1", "p2", "c1", "W_port", "W_abs"], f"V-SLIP header {header}")
+    x0 = [float(v) for v in rows[0][3:10]]
+    h0 = slip_energy(x0)
+    liftoffs = [e for e in doc["events"] if e["guard"] == "liftoff"]
+    check(len(liftoffs) >= 6, f"{len(liftoffs)} lift-offs in 5 s")
+    check(sum(e["guard"] == "touchdown" for e in doc["events"]) >= len(liftoffs), "a touchdown before each lift-off")
+    for e in liftoffs:
+        x = e["state_after"]
+        check(e["mode_after"] == "single" and len(x) == 7, f"lift-off into {e['mode_after']} with {len(x)} states")
+        residual = abs(slip_energy(x) - h0 - x[5]) / h0
+        check(residual < 1e-6, f"energy audit at t = {e['time']}: residual {residual}")
 
 
 def check_simulate_odeint(o):
@@ -213,7 +245,8 @@ def report(o, out, env=None):
     out = fresh_dir(out)
     p = run(["report", "--out", out], o.stride, env=env)
     check(p.returncode == 0, f"report: exit {p.returncode}, stderr {p.stderr!r}")
-    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel"):
+    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "visser_passive",
+                 "visser_vslip"):
         check(f"report: running {name} ... " in p.stderr, f"no progress line for {name}: {p.stderr!r}")
         check(os.path.isfile(os.path.join(out, f"{name}_trajectory.csv")), f"{name}_trajectory.csv missing")
     check("report: stability analysis of rimless_wheel ... stable orbit" in p.stderr,
@@ -303,6 +336,31 @@ def check_report(o):
         check(c["tolerance"] == 1e-6 and abs(c["stride"] - c["paper"]) <= 1e-6 * c["paper"], f"{robot} δ0²: {c}")
         c = claims[f"hzd.{robot}.l1_star"]
         check(c["tolerance"] == 1e-8 and c["paper"] < 0, f"{robot} L1*: {c}")
+    # The Visser section (apps/visser_study.cpp): every claim id present with its paper value; the
+    # SLIP / V-SLIP ones have a Stride value (they need not reproduce: a claim may honestly differ).
+    visser_paper = {"visser.slip.reference_speed": 1.18, "visser.vslip.speed": 1.18, "visser.feet.speed": 1.01,
+                    "visser.knees.speed": 0.64, "visser.vslip.cot": 3e-3, "visser.feet.cot": 0.32,
+                    "visser.knees.cot": 0.34, "visser.vslip.max_multiplier": None,
+                    "visser.feet.max_multiplier": None, "visser.knees.max_multiplier": None}
+    for cid, paper in visser_paper.items():
+        check(cid in claims, f"claims.json lacks {cid}")
+        c = claims[cid]
+        check(c["paper"] == paper, f"{cid}: paper {c['paper']} vs {paper}")
+        check(c["scenario"] == "visser_vslip", f"{cid}: scenario {c['scenario']}")
+        check(f"`{cid}`" in md, f"report.md lacks claim {cid}")
+    for cid in ("visser.slip.reference_speed", "visser.vslip.speed", "visser.vslip.cot",
+                "visser.vslip.max_multiplier"):
+        check(isinstance(claims[cid]["stride"], float), f"{cid}: no Stride value ({claims[cid]['note']})")
+    for cid in ("visser.vslip.speed", "visser.feet.speed", "visser.knees.speed"):
+        check(claims[cid]["tolerance"] == 0.02, f"{cid}: tolerance {claims[cid]['tolerance']}")
+    m = claims["visser.vslip.max_multiplier"]
+    check(m["verdict"] == ("reproduced" if m["stride"] < 1 else "differs"), f"one-sided verdict {m}")
+    visser = md.split("#### Visser: SLIP and V-SLIP\n", 1)
+    check(len(visser) == 2, "report.md lacks the Visser section")
+    for text in ("Passive gait family", "(reference)", "**Finding:**", "variational equations + saltation matrices",
+                 "central finite differences of P", "Energy audit", "Rough terrain", "Basin slices at mid-stance",
+                 "16 harmonics"):
+        check(text in visser[-1], f"Visser section lacks {text!r}")
     stability = md.split("### rimless_wheel\n", 1)[-1]
     check("#### Stability\n" in stability, "report.md lacks the Stability subsection of rimless_wheel")
     for text in ("orbit state: theta = ", "period: ", "residual ‖P(z) − z‖∞ per iteration: ",
@@ -318,7 +376,7 @@ def check_report(o):
                               capture_output=True).returncode == 0
     if have_mpl:
         for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "rimless_wheel_basin",
-                     "hzd_bauer_hzd", "hzd_rabbit_hzd"):
+                     "hzd_bauer_hzd", "hzd_rabbit_hzd", "visser_vslip_visser"):
             png = os.path.join(out, f"{name}.png")
             with open(png, "rb") as f:
                 check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")

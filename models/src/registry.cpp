@@ -8,6 +8,7 @@
 #include "stride/models/classic/impact_chain.hpp"
 #include "stride/models/classic/rimless_wheel.hpp"
 #include "stride/models/hzd/walker_model.hpp"
+#include "stride/models/slip/slip_registry.hpp"
 
 namespace stride::models {
 namespace {
@@ -138,8 +139,13 @@ ModelInfo rimless_wheel_info() {
 
 const std::vector<ModelInfo>& model_registry() {
   static const std::vector<ModelInfo> registry = [] {
-    std::vector<ModelInfo> r{bouncing_ball_info(), impact_chain_info(), rimless_wheel_info(),
-                             hzd::walker_model_info("bauer"), hzd::walker_model_info("rabbit")};
+    std::vector<ModelInfo> r{bouncing_ball_info(),
+                             impact_chain_info(),
+                             rimless_wheel_info(),
+                             hzd::walker_model_info("bauer"),
+                             hzd::walker_model_info("rabbit"),
+                             slip::slip_passive_info(),
+                             slip::slip_vslip_info()};
     std::sort(r.begin(), r.end(), [](const ModelInfo& a, const ModelInfo& b) { return a.name < b.name; });
     return r;
   }();

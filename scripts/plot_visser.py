@@ -1,0 +1,151 @@
+#!/usr/bin/python3
+"""Render the Visser SLIP / V-SLIP study as one PNG.
+
+Usage: /usr/bin/python3 scripts/plot_visser.py VISSER.json OUT.png
+
+Called by `stride report` (the "visser" study, apps/visser_study.cpp) after it has written
+<scenario>_visser.json. Draws nine panels (Visser, Stramigioli & Carloni, figures in brackets):
+
+- the error functions h1 = q2*(q1) − q2 and h2 = q̇1*(q1) − q̇1 over time from the perturbed start
+  (Fig. 4), h1 on a log scale too;
+- the hip trajectory q2 versus q1 with the reference q2*(q1) (Fig. 11);
+- the leg stiffnesses k_i(t) = k0 + u_i (Fig. 12; k2 only in double support);
+- the energy balance: the change of the stored energy H(t) − H(0) against the port work
+  ∫⟨u|y⟩dt (Figs. 13-14), and their difference;
+- the passive gait family: speed and max nontrivial |λ| versus the system energy, with the
+  reference gait and the stability boundary;
+- the basin slices at mid-stance (hip height × forward speed) of the passive SLIP and the V-SLIP.
+
+Needs Debian's python3-numpy and python3-matplotlib (Agg backend). Exit codes: 0 figure
+written, 3 numpy/matplotlib missing, 1 bad input.
+"""
+
+import json
+import sys
+
+MISSING_MODULES = 3
+
+COLOURS = {
+    "converged": "#2ca02c",
+    "fell": "#d62728",
+    "not_converged": "#1f77b4",
+    "no_return": "#ff7f0e",
+    "zeno": "#9467bd",
+    "solver_failure": "#000000",
+    "off_section": "#7f7f7f",
+}
+
+
+def values(data, key):
+    return [float("nan") if v is None else v for v in data[key]]
+
+
+def basin_panel(ax, slice_, title):
+    seen = set()
+    for h, v, o in zip(slice_["height"], slice_["speed"], slice_["outcome"]):
+        label = o if o not in seen else None
+        seen.add(o)
+        ax.scatter([v], [h], color=COLOURS.get(o, "#000000"), s=14, marker="s", label=label)
+    ax.plot([slice_["speed_star"]], [slice_["height_star"]], "k*", markersize=10, label="orbit")
+    ax.set_xlabel("forward speed q̇1 at mid-stance [m/s]")
+    ax.set_ylabel("hip height q2 at mid-stance [m]")
+    ax.set_title(title)
+    ax.legend(fontsize=6, loc="best")
+
+
+def main(argv):
+    if len(argv) != 3:
+        print(__doc__, file=sys.stderr)
+        return 1
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        import numpy as np
+    except ImportError as e:
+        print(f"plot_visser.py: {e}", file=sys.stderr)
+        return MISSING_MODULES
+    try:
+        with open(argv[1]) as f:
+            data = json.load(f)
+        t = np.array(values(data, "t"))
+        h1, h2 = np.array(values(data, "h1")), np.array(values(data, "h2"))
+        q1, q2, q2ref = np.array(values(data, "q1")), np.array(values(data, "q2")), np.array(values(data, "q2_ref"))
+        k1, k2 = np.array(values(data, "k1")), np.array(values(data, "k2"))
+        dh, wp = np.array(values(data, "energy_change")), np.array(values(data, "port_work"))
+        fe, fv, fr = (np.array(values(data, k)) for k in ("family_energy", "family_speed", "family_radius"))
+        bp, bv = data["basin_passive"], data["basin_vslip"]
+    except (OSError, ValueError, KeyError) as e:
+        print(f"plot_visser.py: cannot read {argv[1]}: {e}", file=sys.stderr)
+        return 1
+
+    fig, axes = plt.subplots(3, 3, figsize=(15, 12))
+    ax = axes[0][0]
+    ax.plot(t, h1, label="h1 [m]")
+    ax.plot(t, h2, label="h2 [m/s]")
+    ax.axhline(0.0, color="k", linewidth=0.5)
+    ax.set_xlabel("t [s]")
+    ax.set_title("error functions (Fig. 4)")
+    ax.legend(fontsize=7)
+    ax = axes[0][1]
+    ax.semilogy(t, np.abs(h1) + 1e-16, label="|h1| [m]")
+    ax.semilogy(t, np.abs(h2) + 1e-16, label="|h2| [m/s]")
+    ax.set_xlabel("t [s]")
+    ax.set_title("error functions, log scale")
+    ax.legend(fontsize=7)
+    ax = axes[0][2]
+    ax.plot(q1, q2, label="q2 (hip)")
+    ax.plot(q1, q2ref, "--", label="q2*(q1) (reference)")
+    ax.set_xlabel("q1 [m]")
+    ax.set_ylabel("q2 [m]")
+    ax.set_title("hip trajectory (Fig. 11)")
+    ax.legend(fontsize=7)
+    ax = axes[1][0]
+    ax.plot(t, k1, label="k1 (stance / trailing)")
+    ax.plot(t, k2, label="k2 (leading, double support)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("k [N/m]")
+    ax.set_title("leg stiffness k_i = k0 + u_i (Fig. 12)")
+    ax.legend(fontsize=7)
+    ax = axes[1][1]
+    ax.plot(t, dh, label="H(t) − H(0)")
+    ax.plot(t, wp, "--", label="∫⟨u|y⟩dt")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("[J]")
+    twin = ax.twinx()
+    twin.plot(t, dh - wp, color="#7f7f7f", linewidth=0.8, label="difference")
+    twin.set_ylabel("difference [J]", color="#7f7f7f")
+    ax.set_title("energy balance (Figs. 13-14)")
+    ax.legend(fontsize=7, loc="upper left")
+    ax = axes[1][2]
+    ax.plot(fe, fv, "o-")
+    ax.axvline(data["reference_energy"], color="k", linestyle="--", linewidth=1)
+    ax.annotate("reference", (data["reference_energy"], data["reference_speed"]), fontsize=7)
+    ax.set_xlabel("system energy E [J]")
+    ax.set_ylabel("speed D/T [m/s]")
+    ax.set_title("passive gait family: speed")
+    ax = axes[2][0]
+    ax.plot(fe, fr, "o-")
+    ax.axhline(1.0, color="k", linewidth=0.8)
+    ax.axvline(data["reference_energy"], color="k", linestyle="--", linewidth=1)
+    if data.get("stability_boundary") is not None:
+        ax.axvline(data["stability_boundary"], color="#2ca02c", linestyle=":", linewidth=1.2,
+                   label="stability boundary")
+        ax.legend(fontsize=7)
+    ax.set_xlabel("system energy E [J]")
+    ax.set_ylabel("max nontrivial |λ|")
+    ax.set_title("passive gait family: multipliers")
+    basin_panel(axes[2][1], bp, "basin slice: passive SLIP")
+    basin_panel(axes[2][2], bv, "basin slice: V-SLIP")
+    fig.tight_layout()
+    try:
+        fig.savefig(argv[2], dpi=100)
+    except OSError as e:
+        print(f"plot_visser.py: cannot write {argv[2]}: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
