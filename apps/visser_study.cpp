@@ -632,7 +632,7 @@ StudyInfo visser_study_info() {
   info.defaults = {{"family_energy_lo", 146.0}, {"family_energy_hi", 157.0}, {"family_points", 12},
                    {"boundary_iterations", 10}, {"cot_steps", 10},           {"compare_harmonics", 6},
                    {"figure_steps", 8},         {"figure_samples", 200},     {"passive_steps", 20},
-                   {"terrain_steps", 12},       {"terrain_tolerance", 1e-5}, {"basin_resolution", 9},
+                   {"terrain_steps", 12},       {"terrain_tolerance", 1e-5}, {"basin_resolution", 11},
                    {"basin_height_lo", 0.888},  {"basin_height_hi", 0.999},  {"basin_speed_lo", 0.2},
                    {"basin_speed_hi", 2.0},     {"basin_steps_passive", 20}, {"basin_steps", 30},
                    {"basin_tolerance", 1e-5}};
