@@ -14,6 +14,7 @@
 /// enter as the generalized force Sᵀ u (S = [I 0] T⁻¹: u does work on the joint angles).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -81,6 +82,7 @@ class FiveLinkWalker {
   FiveLinkWalker& operator=(const FiveLinkWalker&) = delete;
 
   [[nodiscard]] const multibody::FiveLinkBiped& biped() const { return *biped_; }
+  [[nodiscard]] const std::shared_ptr<const multibody::FiveLinkBiped>& biped_shared() const { return biped_; }
   [[nodiscard]] const HzdGait& gait() const { return gait_; }
   [[nodiscard]] const WalkerOptions& options() const { return options_; }
   [[nodiscard]] const control::IoLinearizingController& controller() const { return *controller_; }
@@ -138,6 +140,7 @@ class FiveLinkWalker {
   WalkerOptions options_;
   std::unique_ptr<control::IoLinearizingController> controller_;
   std::shared_ptr<const hybrid::HybridSystem> system_;
+  std::uint64_t id_;  // unique per walker: keys the per-thread stance-force cache
 };
 
 /// All HZD numbers of one gait by the closed form (Bauer2016 eqs. (56)-(65)).
