@@ -1,23 +1,28 @@
-// The "Visser" study of `stride report` (issue 4): the passive bipedal SLIP and the controlled
-// V-SLIP of Visser, Stramigioli & Carloni (Secs. II–III, VI), simulated by Stride: the passive
-// gait family with its Floquet multipliers, the reference gait, the closed-loop speed and cost
-// of transport (eq. (20)), the closed-loop periodic orbit with its multipliers by both monodromy
-// methods (Proposition 1 claims asymptotic convergence), the energy audit of every run, basin
-// slices (passive vs V-SLIP) and single steps in the ground. The V-SLIP with feet (Sec. IV) and
-// with knees (Sec. V) are not in this build: their claims are emitted as not computed.
+// The "Visser" study of `stride report` (issue 4): the SLIP walkers of Visser, Stramigioli &
+// Carloni simulated by Stride. One study, three sections by the scenario's model:
+// - slip.vslip: the passive bipedal SLIP (Sec. II) and the V-SLIP (Sec. III): the passive gait
+//   family with its Floquet multipliers and stability boundary, the reference gait, the
+//   closed-loop speed and cost of transport (eq. (20)), the closed-loop periodic orbit with its
+//   multipliers by both monodromy methods (Proposition 1 claims asymptotic convergence), the
+//   energy audit of every run, basin slices (passive vs V-SLIP) and single steps in the ground;
+// - slip.feet / slip.knees: the V-SLIP with feet (Sec. IV) and with knees (Sec. V): speed and
+//   cost of transport on the closed-loop orbit, the orbit on the lift-off section with both
+//   monodromy methods (Propositions 2, 3), the energy audit, a basin slice at lift-off.
 //
 // Claims (tolerances fixed here, before any comparison; "paper" is Visser et al. Sec. VI):
-//   visser.slip.reference_speed  speed D/T of the passive gait used as the reference (1.18 m/s)
-//   visser.<model>.speed         average forward speed of a closed-loop run (1.18/1.01/0.64 m/s)
-//   visser.<model>.cot           cost of transport eq. (20) over that run (3e-3/0.32/0.34)
+//   visser.slip.reference_speed    speed D/T of the passive gait used as the reference (1.18 m/s)
+//   visser.<model>.speed           average forward speed on the closed loop (1.18/1.01/0.64 m/s)
+//   visser.<model>.cot             cost of transport eq. (20) over that walk (3e-3/0.32/0.34)
 //   visser.<model>.max_multiplier  max |λ| of the closed-loop orbit (paper: none; the verdict is
-//                                the propositions' claim |λ| < 1)
+//                                  the propositions' claim |λ| < 1)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -248,7 +253,7 @@ void write_slice(JsonWriter& j, const char* name, const Slice& s, double mass) {
   j.end_object();
 }
 
-StudyOutput run_visser_study(const StudyContext& ctx, const models::ParameterSet& options) {
+StudyOutput run_vslip_section(const StudyContext& ctx, const models::ParameterSet& options) {
   const auto start = std::chrono::steady_clock::now();
   const Scenario& sc = ctx.run.scenario;
   const slip::SlipParams p = slip::slip_params_from(sc.parameters);
@@ -403,28 +408,6 @@ StudyOutput run_visser_study(const StudyContext& ctx, const models::ParameterSet
                              "differences give max |λ| " +
                                  opt(radius_fd, 6)
                            : "no orbit: " + orbit.orbit.reason));
-  const std::string missing_feet =
-      "not computed: the V-SLIP with feet (Visser et al. Sec. IV, Proposition 2) is on branch slipB, not yet "
-      "merged into this build";
-  const std::string missing_knees =
-      "not computed: the V-SLIP with knees (Visser et al. Sec. V, Proposition 3) is on branch slipB, not yet "
-      "merged into this build";
-  out.claims.push_back(make_claim("visser.feet.speed", sc.name,
-                                  "average forward speed of the V-SLIP with feet", 1.01, std::nullopt, "m/s",
-                                  kSpeedTolerance, missing_feet));
-  out.claims.push_back(make_claim("visser.feet.cot", sc.name,
-                                  "cost of transport of the V-SLIP with feet, eq. (20)", 0.32, std::nullopt,
-                                  "1", kCotTolerance, missing_feet));
-  out.claims.push_back(multiplier_claim("visser.feet.max_multiplier", sc.name,
-                                        "V-SLIP with feet (Proposition 2)", std::nullopt, missing_feet));
-  out.claims.push_back(make_claim("visser.knees.speed", sc.name,
-                                  "average forward speed of the V-SLIP with knees", 0.64, std::nullopt, "m/s",
-                                  kSpeedTolerance, missing_knees));
-  out.claims.push_back(make_claim("visser.knees.cot", sc.name,
-                                  "cost of transport of the V-SLIP with knees, eq. (20)", 0.34, std::nullopt,
-                                  "1", kCotTolerance, missing_knees));
-  out.claims.push_back(multiplier_claim("visser.knees.max_multiplier", sc.name,
-                                        "V-SLIP with knees (Proposition 3)", std::nullopt, missing_knees));
   std::sort(out.claims.begin(), out.claims.end(),
             [](const ClaimResult& a, const ClaimResult& b) { return a.id < b.id; });
 
@@ -601,8 +584,8 @@ StudyOutput run_visser_study(const StudyContext& ctx, const models::ParameterSet
   md << "\nThe passive SLIP conserves energy, so a start off the gait's energy level cannot converge to it; "
         "for it \"survived\" (walked every return without falling) is the measure. Data `"
      << base << ".json`.\n\n";
-  md << "The V-SLIP with feet (Sec. IV) and with knees (Sec. V) are not in this build (branch slipB): their "
-        "claims are not computed.\n\n";
+  md << "The V-SLIP with feet (Sec. IV) and with knees (Sec. V) have sections of their own (scenarios "
+        "`visser_feet.toml`, `visser_knees.toml`).\n\n";
   if (figure_note.empty())
     md << "![Visser: error functions h1, h2 (Fig. 4), hip path (Fig. 11), stiffness (Fig. 12), energy "
           "balance "
@@ -619,6 +602,375 @@ StudyOutput run_visser_study(const StudyContext& ctx, const models::ParameterSet
   return out;
 }
 
+// ---------------------------------------------------------------- swing-leg models (Secs. IV, V)
+
+// What the swing-leg section needs of a model, so that feet and knees share one code path.
+struct SwingModel {
+  std::string key;    // "feet" or "knees": the claim ids
+  std::string title;  // for the section heading
+  std::string proposition;
+  std::shared_ptr<const hybrid::HybridSystem> audited, plain;
+  Vector reference_start;  // single-support state just after a lift-off of the reference (no audit)
+  int single_dim = 0;
+  double total_mass = 0.0, gravity = 0.0, stiffness = 0.0, hip_mass = 0.0;
+  slip::HipReference reference;
+  std::function<slip::WalkResult(const Vector& x0, int steps)> walk;
+  std::function<Vector(std::string_view mode, const Vector& x)> errors;
+  std::function<Eigen::Vector2d(std::string_view mode, const Vector& x)> stiffness_of;  // k1, k2 (NaN)
+  std::function<double(std::string_view mode, const Vector& x)> energy;
+  std::function<Vector(const Vector& double_support)> lift_off;  // the lift-off map (no audit)
+};
+
+bool is_single(std::string_view mode) { return mode.rfind("single_support", 0) == 0; }
+
+SwingModel feet_model(const models::ParameterSet& parameters) {
+  SwingModel m;
+  const slip::VslipFeetParams p = slip::slip_feet_params_from(parameters);
+  m.key = "feet";
+  m.title = "V-SLIP with feet";
+  m.proposition = "Proposition 2";
+  m.reference = slip::hip_reference(*slip::slip_reference_from(p, parameters));
+  m.audited =
+      std::make_shared<const hybrid::HybridSystem>(slip::make_vslip_feet(p, m.reference, {.audit = true}));
+  m.plain = std::make_shared<const hybrid::HybridSystem>(slip::make_vslip_feet(p, m.reference));
+  const slip::HipReference ref = m.reference;
+  m.lift_off = [p, ref](const Vector& x) { return Vector(slip::feet_lift_off_map(p, ref.step_length, x)); };
+  m.reference_start = m.lift_off(slip::reference_lift_off_state(p, ref));
+  m.single_dim = slip::kFeetSingleSupportDim;
+  m.total_mass = p.total_mass();
+  m.gravity = p.gravity;
+  m.stiffness = p.stiffness;
+  m.hip_mass = p.hip_mass;
+  m.walk = [p, ref](const Vector& x0, int steps) { return slip::walk_vslip_feet(p, ref, x0, steps); };
+  m.errors = [p, ref](std::string_view mode, const Vector& x) {
+    return Vector(slip::feet_errors(p, ref, mode, x));
+  };
+  m.stiffness_of = [p, ref](std::string_view mode, const Vector& x) -> Eigen::Vector2d {
+    if (is_single(mode)) return {p.stiffness + slip::feet_single_support_control(p, ref, x)[0], std::nan("")};
+    const Eigen::Vector2d u =
+        slip::double_support_control(p, ref, x.head(slip::kDoubleSupportDim), mode == "double_support_band");
+    return {p.stiffness + u[0], p.stiffness + u[1]};
+  };
+  m.energy = [p](std::string_view mode, const Vector& x) {
+    return is_single(mode) ? slip::feet_single_support_energy(p, x) : slip::double_support_energy(p, x);
+  };
+  return m;
+}
+
+SwingModel knees_model(const models::ParameterSet& parameters) {
+  SwingModel m;
+  const slip::VslipKneesParams p = slip::slip_knees_params_from(parameters);
+  m.key = "knees";
+  m.title = "V-SLIP with knees";
+  m.proposition = "Proposition 3";
+  m.reference = slip::hip_reference(*slip::slip_reference_from(p.base, parameters));
+  m.audited =
+      std::make_shared<const hybrid::HybridSystem>(slip::make_vslip_knees(p, m.reference, {.audit = true}));
+  m.plain = std::make_shared<const hybrid::HybridSystem>(slip::make_vslip_knees(p, m.reference));
+  const slip::HipReference ref = m.reference;
+  m.lift_off = [p, ref](const Vector& x) { return Vector(slip::knees_lift_off_map(p, ref.step_length, x)); };
+  m.reference_start = m.lift_off(slip::reference_lift_off_state(p.base, ref));
+  m.single_dim = slip::kKneesSingleSupportDim;
+  m.total_mass = p.base.total_mass();
+  m.gravity = p.base.gravity;
+  m.stiffness = p.base.stiffness;
+  m.hip_mass = p.base.hip_mass;
+  m.walk = [p, ref](const Vector& x0, int steps) { return slip::walk_vslip_knees(p, ref, x0, steps); };
+  m.errors = [p, ref](std::string_view mode, const Vector& x) {
+    return Vector(slip::knees_errors(p, ref, mode, x));
+  };
+  m.stiffness_of = [p, ref](std::string_view mode, const Vector& x) -> Eigen::Vector2d {
+    if (is_single(mode)) {
+      const auto phase = mode == "single_support_hold" ? slip::SwingPhase::kHold : slip::SwingPhase::kSwing;
+      return {p.base.stiffness + slip::knees_single_support_control(p, ref, x, phase)[0], std::nan("")};
+    }
+    const Eigen::Vector2d u = slip::double_support_control(p.base, ref, x.head(slip::kDoubleSupportDim),
+                                                           mode == "double_support_band");
+    return {p.base.stiffness + u[0], p.base.stiffness + u[1]};
+  };
+  m.energy = [p](std::string_view mode, const Vector& x) {
+    return is_single(mode) ? slip::knees_single_support_energy(p, x) : slip::double_support_energy(p.base, x);
+  };
+  return m;
+}
+
+analysis::PoincareOptions swing_map_options() {
+  analysis::PoincareOptions po;
+  po.max_time = 5.0;
+  po.simulator.rtol = 1e-10;  // finite differences need the integration noise well below h²
+  po.simulator.atol = 1e-12;
+  po.simulator.record_dense_output = false;
+  po.failure_guards = {"fall", "flight", "front_lift_off"};
+  return po;
+}
+
+// The lift-off section (guard "lift_off" of "double_support_band"), chart without q1, so chart axes
+// 0 and 1 are the hip height q2 and the momentum p1 = m_h q̇1 at lift-off.
+analysis::Section swing_section() {
+  analysis::Section s = analysis::Section::event("double_support_band", "lift_off");
+  s.chart_drop = 0;
+  return s;
+}
+
+StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSet& options,
+                              const SwingModel& m) {
+  const auto start = std::chrono::steady_clock::now();
+  const Scenario& sc = ctx.run.scenario;
+  StudyOutput out;
+
+  // Closed-loop periodic orbit on the lift-off section, Newton from the state after 6 steps.
+  analysis::PeriodicOrbit orbit;
+  Eigen::VectorXcd fd_multipliers;
+  {
+    hybrid::SimulatorOptions so = swing_map_options().simulator;
+    hybrid::Simulator sim(m.plain, so);
+    const hybrid::SimulationResult r = sim.run("single_support", 0.0, m.reference_start, 20.0);
+    Vector guess;
+    int count = 0;
+    for (const auto& e : r.trajectory.events)
+      if (e.guard_name == "lift_off" && ++count == 6) guess = e.state_before;
+    if (guess.size() == 0)
+      throw RuntimeFailure(m.title +
+                           ": fewer than 6 steps from the reference start: " + one_line(r.status.message));
+    analysis::PoincareMap map(m.plain, swing_section(), swing_map_options());
+    analysis::OrbitOptions oo;
+    oo.both_methods = true;
+    oo.tolerance = 1e-9;
+    orbit = analysis::find_periodic_orbit(map, guess, oo);
+    if (orbit.converged && orbit.monodromy_other.size() > 0)
+      fd_multipliers = analysis::floquet_analysis(orbit.monodromy_other).multipliers;
+  }
+  std::optional<double> radius_var, radius_fd;
+  if (orbit.converged) {
+    radius_var = orbit.floquet.multipliers.cwiseAbs().maxCoeff();
+    if (fd_multipliers.size() > 0) radius_fd = fd_multipliers.cwiseAbs().maxCoeff();
+  }
+
+  // Walks: on the orbit (the claims) and from the reference's lift-off (the transient).
+  const int cot_steps = count_option(options, "cot_steps", 1, 1000);
+  const Vector orbit_start = orbit.converged ? m.lift_off(orbit.state) : m.reference_start;
+  const slip::WalkResult on_orbit = m.walk(orbit_start, cot_steps);
+  const slip::WalkResult from_reference = m.walk(m.reference_start, cot_steps);
+
+  // The scenario's start, simulated with dense output for the figures and the audit.
+  hybrid::SimulatorOptions fo;
+  fo.rtol = 1e-10;
+  fo.atol = 1e-12;
+  fo.record_dense_output = true;
+  hybrid::Simulator fsim(m.audited, fo);
+  const hybrid::SimulationResult fr =
+      fsim.run(sc.instance.initial_mode, 0.0, sc.instance.initial_state, sc.t_end);
+  const bool figure_ok = fr.status.reason == hybrid::StopReason::kEndTime;
+  std::optional<double> scenario_audit;
+  {
+    const Vector& x0 = sc.instance.initial_state;
+    const Vector& xe = fr.final_state;
+    const std::string mode_end = m.audited->mode(fr.final_mode).name;
+    const Eigen::Index a = xe.size() - slip::kAuditStates;  // W_abs, W_port, E_td, E_lo, X
+    const double dh = m.energy(mode_end, xe) - m.energy("single_support", x0);
+    const double exchanged = xe[a] + xe[a + 2] + xe[a + 3];
+    if (exchanged > 0.0) scenario_audit = std::abs(dh - (xe[a + 1] - xe[a + 2] + xe[a + 3])) / exchanged;
+  }
+
+  // Basin slice on the lift-off section: hip height × forward speed.
+  std::optional<Slice> basin;
+  if (orbit.converged) {
+    analysis::BasinOptions bo;
+    bo.axes = {0, 1};
+    const double h = orbit.state[1], v = orbit.state[2] / m.hip_mass;
+    const double dh = option(options, "swing_basin_height");
+    bo.lower = {h - dh, m.hip_mass * v * option(options, "swing_basin_speed_lo")};
+    bo.upper = {std::min(h + dh, 0.999), m.hip_mass * v * option(options, "swing_basin_speed_hi")};
+    const int n = count_option(options, "swing_basin_resolution", 2, 101);
+    bo.resolution = {n, n};
+    bo.max_steps = count_option(options, "swing_basin_steps", 1, 1000);
+    bo.tolerance = option(options, "basin_tolerance");
+    bo.progress = false;
+    bo.threads = std::max(1, std::min(2, static_cast<int>(std::thread::hardware_concurrency())));
+    Slice sl;
+    sl.height_star = h;
+    sl.speed_star = v;
+    auto po = swing_map_options();
+    po.simulator.rtol = 1e-8;
+    po.simulator.atol = 1e-10;
+    sl.result =
+        analysis::basin_of_attraction(analysis::make_map_factory(m.plain, swing_section(), po), orbit, bo);
+    basin = std::move(sl);
+  }
+
+  // Figure data.
+  const std::string base = sc.name + "_visser";
+  {
+    std::ofstream f(ctx.out_dir / (base + ".json"));
+    JsonWriter j(f);
+    j.begin_object();
+    j.field("kind", "swing").field("title", m.title);
+    const int samples = count_option(options, "figure_samples", 10, 5000) *
+                        std::max(1, static_cast<int>(std::ceil(sc.t_end / m.reference.single_support_time)));
+    const double t0 = fr.trajectory.t_begin(), t1 = fr.trajectory.t_end();
+    const auto n = static_cast<Eigen::Index>(samples + 1);
+    Vector t(n), q1(n), q2(n), q2ref(n), k1(n), k2(n), dh(n), work(n);
+    std::vector<Vector> h(4, Vector(n));
+    const double h0 = m.energy("single_support", sc.instance.initial_state);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double ts = t0 + (t1 - t0) * static_cast<double>(i) / static_cast<double>(samples);
+      const hybrid::Segment& sg =
+          fr.trajectory.segments[static_cast<std::size_t>(fr.trajectory.segment_at(ts))];
+      const Vector x = sg.sample(ts);
+      const std::string mode = m.audited->mode(sg.mode).name;
+      const Eigen::Index a = x.size() - slip::kAuditStates;
+      t[i] = ts;
+      q1[i] = x[0] + x[a + 4];  // undo the −D shifts (X accumulates them)
+      q2[i] = x[1];
+      q2ref[i] = m.reference.height(x[0]);
+      const Vector e = m.errors(mode, x);
+      for (int k = 0; k < 4; ++k) h[static_cast<std::size_t>(k)][i] = k < e.size() ? e[k] : std::nan("");
+      const Eigen::Vector2d kk = m.stiffness_of(mode, x);
+      k1[i] = kk[0];
+      k2[i] = kk[1];
+      dh[i] = m.energy(mode, x) - h0;
+      work[i] = x[a + 1] - x[a + 2] + x[a + 3];
+    }
+    j.field("t", t).field("q1", q1).field("q2", q2).field("q2_ref", q2ref);
+    j.field("h1", h[0]).field("h2", h[1]).field("h3", h[2]).field("h4", h[3]);
+    j.field("k1", k1).field("k2", k2).field("energy_change", dh).field("port_work", work);
+    if (basin) write_slice(j, "basin", *basin, m.hip_mass);
+    j.end_object();
+    f << "\n";
+  }
+  const std::string figure = base + ".png";
+  std::error_code ec;
+  std::filesystem::remove(ctx.out_dir / figure, ec);
+  const std::string figure_note =
+      run_python_script(ctx.python, ctx.scripts_dir / "plot_visser.py",
+                        {(ctx.out_dir / (base + ".json")).string(), (ctx.out_dir / figure).string()});
+
+  // Claims.
+  const double paper_speed = m.key == "feet" ? 1.01 : 0.64;
+  const double paper_cot = m.key == "feet" ? 0.32 : 0.34;
+  const std::string orbit_speed =
+      orbit.converged ? format_rounded(m.reference.step_length / orbit.period, 6) : std::string("—");
+  out.claims.push_back(make_claim(
+      "visser." + m.key + ".speed", sc.name,
+      "average forward speed of the " + m.title + " (Visser et al. Sec. VI)", paper_speed,
+      on_orbit.ok ? std::optional<double>(on_orbit.average_speed) : std::nullopt, "m/s", kSpeedTolerance,
+      "Δx/Δt over " + std::to_string(cot_steps) +
+          " steps on the closed-loop orbit (D / period = " + orbit_speed +
+          " m/s); from the reference's lift-off " + format_rounded(from_reference.average_speed, 6) +
+          " m/s; period " + (orbit.converged ? format_rounded(orbit.period, 5) : std::string("—")) +
+          " s against the reference's " +
+          format_rounded(m.reference.gait ? m.reference.gait->step_time() : std::nan(""), 5) +
+          " s. The swing leg makes the hip lag the reference (Sec. VI). Most likely reason for a difference: "
+          "the step period follows from the swing timing, which the paper leaves open (ours: T_swing = the "
+          "passive gait's single-support time, " +
+          format_rounded(m.reference.single_support_time, 5) + " s, " +
+          (m.key == "knees" ? "minimum-jerk angle and parabolic retraction" : "minimum-jerk angle") +
+          " from the lift-off state)" +
+          (on_orbit.ok ? "" : "; the walk failed: " + one_line(on_orbit.message))));
+  out.claims.push_back(make_claim(
+      "visser." + m.key + ".cot", sc.name, "cost of transport of the " + m.title + ", eq. (20)", paper_cot,
+      on_orbit.ok ? std::optional<double>(on_orbit.cost_of_transport) : std::nullopt, "1", kCotTolerance,
+      "∫|⟨u|y⟩|dt / (m g0 Δx) over the same walk, m = m_h + 2 m_f = " + format_rounded(m.total_mass, 4) +
+          " kg (our reading of eq. (20)); ∫|⟨u|y⟩|dt = " + format_rounded(on_orbit.abs_port_work, 5) +
+          " J over " + format_rounded(on_orbit.distance, 5) +
+          " m. Unlike the V-SLIP, here the inputs do real work on the swing leg every step, so C is not a "
+          "fit "
+          "artefact; it depends on T_swing and on the swing reference (minimum-jerk" +
+          std::string(m.key == "knees" ? ", parabolic retraction" : "") + "), which the paper leaves open"));
+  out.claims.push_back(multiplier_claim(
+      "visser." + m.key + ".max_multiplier", sc.name, m.title + " (" + m.proposition + ")", radius_var,
+      orbit.converged
+          ? "Lift-off section (double_support_band → single_support), chart (q2, p1, p2, c_r, c_f); "
+            "finite differences give max |λ| " +
+                opt(radius_fd, 6)
+          : "no orbit: " + one_line(orbit.reason)));
+
+  // Section.
+  std::ostringstream md;
+  md << "#### Visser: " << m.title << "\n\n";
+  md << "Visser et al. " << (m.key == "feet" ? "Sec. IV (eqs. (11)–(14))" : "Sec. V (eqs. (15)–(19))")
+     << " under " << m.proposition << ", Table I and Sec. " << (m.key == "feet" ? "IV-C" : "V-C")
+     << " parameters (models/slip/vslip_" << m.key
+     << ".hpp), tracking the same 16-harmonic reference of the 1.18 m/s passive gait as the V-SLIP. "
+        "Choices: T_swing = "
+     << format_rounded(m.reference.single_support_time, 6)
+     << " s (the passive gait's single-support time), the horizontal coordinates shifted by −D = "
+     << format_rounded(-m.reference.step_length, 6)
+     << " m at every lift-off (exact: the reference is periodic), total mass m_h + 2 m_f in eq. (20). The "
+        "swing-leg models walk on flat ground only, so there is no rough-terrain test for them.\n\n";
+  md << "| quantity | on the closed-loop orbit | from the reference's lift-off | this scenario's start |\n"
+        "|---|---|---|---|\n";
+  auto walk_cell = [](const slip::WalkResult& w, double slip::WalkResult::*field, int digits) {
+    return w.ok ? format_rounded(w.*field, digits) : "failed: " + one_line(w.message);
+  };
+  md << "| average speed [m/s] (" << cot_steps << " steps) | "
+     << walk_cell(on_orbit, &slip::WalkResult::average_speed, 6) << " | "
+     << walk_cell(from_reference, &slip::WalkResult::average_speed, 6) << " | — |\n";
+  md << "| cost of transport eq. (20) | " << walk_cell(on_orbit, &slip::WalkResult::cost_of_transport, 5)
+     << " | " << walk_cell(from_reference, &slip::WalkResult::cost_of_transport, 5) << " | — |\n";
+  md << "| foot energy lost at touchdowns [J] | " << walk_cell(on_orbit, &slip::WalkResult::touchdown_loss, 5)
+     << " | " << walk_cell(from_reference, &slip::WalkResult::touchdown_loss, 5) << " | — |\n";
+  md << "| energy audit residual (relative to the energy exchanged) | "
+     << walk_cell(on_orbit, &slip::WalkResult::audit_residual, 3) << " | "
+     << walk_cell(from_reference, &slip::WalkResult::audit_residual, 3) << " | " << opt(scenario_audit, 3)
+     << (figure_ok ? "" : " (run stopped: " + one_line(fr.status.message) + ")") << " |\n\n";
+  md << "Energy audit: stored energy change = port work − foot energy lost at touchdown + energy given at "
+        "lift-off (the flows are lossless); required to close to 1e-6: "
+     << ((on_orbit.ok && on_orbit.audit_residual <= 1e-6 && from_reference.ok &&
+          from_reference.audit_residual <= 1e-6 && scenario_audit && *scenario_audit <= 1e-6)
+             ? "**yes**"
+             : "**no**")
+     << ".\n\n";
+  md << "Closed-loop periodic orbit (lift-off section, chart (q2, p1, p2, c_r, c_f)):\n\n";
+  if (orbit.converged) {
+    md << "| method | multipliers | max \\|λ\\| |\n|---|---|---|\n";
+    md << "| variational equations + saltation matrices | " << complex_list(orbit.floquet.multipliers)
+       << " | " << opt(radius_var, 6) << " |\n";
+    md << "| central finite differences of P | " << complex_list(fd_multipliers) << " | " << opt(radius_fd, 6)
+       << " |\n\n";
+    md << "- period " << format_rounded(orbit.period, 8) << " s, speed " << orbit_speed
+       << " m/s, hip at lift-off (" << format_rounded(orbit.state[0], 6) << ", "
+       << format_rounded(orbit.state[1], 6) << ") m, " << orbit.map_evaluations
+       << " map evaluations; verdict: "
+       << (*radius_var < 1.0 ? "**asymptotically stable** (all |λ| < 1, as " + m.proposition + " claims)"
+                             : std::string("**not stable** (some |λ| ≥ 1)"))
+       << "\n\n";
+  } else {
+    md << "not found: " << one_line(orbit.reason) << "\n\n";
+  }
+  if (basin) {
+    using analysis::SampleClass;
+    md << "Basin slice on the lift-off section (hip height × forward speed, " << basin->result.samples.size()
+       << " grid points, height ±" << format_rounded(option(options, "swing_basin_height"), 3)
+       << " m and speed × [" << format_rounded(option(options, "swing_basin_speed_lo"), 3) << ", "
+       << format_rounded(option(options, "swing_basin_speed_hi"), 3) << "] around the orbit, at most "
+       << static_cast<int>(option(options, "swing_basin_steps")) << " returns): converged "
+       << format_rounded(fraction(basin->result, SampleClass::kConverged), 4) << ", fell "
+       << format_rounded(fraction(basin->result, SampleClass::kFell), 4) << ", not converged "
+       << format_rounded(fraction(basin->result, SampleClass::kNotConverged), 4) << ". Data `" << base
+       << ".json`.\n\n";
+  }
+  if (figure_note.empty())
+    md << "![Visser, " << m.title << ": error functions (Fig. " << (m.key == "feet" ? "7" : "10")
+       << "), hip path (Fig. 11), stiffness (Fig. 12), energy balance (Figs. 13-14), basin slice](" << figure
+       << ")\n\n";
+  else
+    md << "Figure skipped: " << figure_note << "\n\n";
+  out.markdown = md.str();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.summary = m.title + " " + format_rounded(on_orbit.average_speed, 5) + " m/s, CoT " +
+                format_rounded(on_orbit.cost_of_transport, 3) + ", max |λ| " + opt(radius_var, 4) + ", " +
+                format_rounded(seconds, 3) + " s";
+  return out;
+}
+
+StudyOutput run_visser_study(const StudyContext& ctx, const models::ParameterSet& options) {
+  const std::string& model = ctx.run.scenario.model;
+  if (model == "slip.feet") return run_swing_section(ctx, options, feet_model(ctx.run.scenario.parameters));
+  if (model == "slip.knees") return run_swing_section(ctx, options, knees_model(ctx.run.scenario.parameters));
+  return run_vslip_section(ctx, options);
+}
+
 }  // namespace
 
 StudyInfo visser_study_info() {
@@ -627,15 +979,34 @@ StudyInfo visser_study_info() {
   info.description =
       "Visser et al. SLIP / V-SLIP: passive gait family, reference, speed, cost of transport, closed-loop "
       "multipliers, energy audit, basin slices, rough terrain";
-  info.models = "slip.vslip";
-  info.accepts = [](std::string_view model) { return model == "slip.vslip"; };
-  info.defaults = {{"family_energy_lo", 146.0}, {"family_energy_hi", 157.0}, {"family_points", 12},
-                   {"boundary_iterations", 10}, {"cot_steps", 10},           {"compare_harmonics", 6},
-                   {"figure_steps", 8},         {"figure_samples", 200},     {"passive_steps", 20},
-                   {"terrain_steps", 12},       {"terrain_tolerance", 1e-5}, {"basin_resolution", 11},
-                   {"basin_height_lo", 0.888},  {"basin_height_hi", 0.999},  {"basin_speed_lo", 0.2},
-                   {"basin_speed_hi", 2.0},     {"basin_steps_passive", 20}, {"basin_steps", 30},
-                   {"basin_tolerance", 1e-5}};
+  info.models = "slip.vslip, slip.feet, slip.knees";
+  info.accepts = [](std::string_view model) {
+    return model == "slip.vslip" || model == "slip.feet" || model == "slip.knees";
+  };
+  info.defaults = {{"family_energy_lo", 146.0},
+                   {"family_energy_hi", 157.0},
+                   {"family_points", 12},
+                   {"boundary_iterations", 10},
+                   {"cot_steps", 10},
+                   {"compare_harmonics", 6},
+                   {"figure_steps", 8},
+                   {"figure_samples", 200},
+                   {"passive_steps", 20},
+                   {"terrain_steps", 12},
+                   {"terrain_tolerance", 1e-5},
+                   {"basin_resolution", 11},
+                   {"basin_height_lo", 0.888},
+                   {"basin_height_hi", 0.999},
+                   {"basin_speed_lo", 0.2},
+                   {"basin_speed_hi", 2.0},
+                   {"basin_steps_passive", 20},
+                   {"basin_steps", 30},
+                   {"basin_tolerance", 1e-5},
+                   {"swing_basin_resolution", 7},
+                   {"swing_basin_height", 0.02},
+                   {"swing_basin_speed_lo", 0.8},
+                   {"swing_basin_speed_hi", 1.2},
+                   {"swing_basin_steps", 20}};
   info.run = run_visser_study;
   return info;
 }

@@ -16,6 +16,11 @@ Called by `stride report` (the "visser" study, apps/visser_study.cpp) after it h
   reference gait and the stability boundary;
 - the basin slices at mid-stance (hip height × forward speed) of the passive SLIP and the V-SLIP.
 
+For the swing-leg models (JSON "kind": "swing", the V-SLIP with feet or with knees) six panels:
+the error functions h1..h4 (Figs. 7, 10; h3, h4 are zero in double support), on a log scale too,
+the hip trajectory, the stiffness, the energy balance (stored energy change against port work −
+foot energy lost at touchdown + energy given at lift-off) and the basin slice at lift-off.
+
 Needs Debian's python3-numpy and python3-matplotlib (Agg backend). Exit codes: 0 figure
 written, 3 numpy/matplotlib missing, 1 bad input.
 """
@@ -53,6 +58,72 @@ def basin_panel(ax, slice_, title):
     ax.legend(fontsize=6, loc="best")
 
 
+def plot_swing(data, out, plt, np):
+    try:
+        t = np.array(values(data, "t"))
+        hs = [np.array(values(data, f"h{i}")) for i in range(1, 5)]
+        q1, q2, q2ref = np.array(values(data, "q1")), np.array(values(data, "q2")), np.array(values(data, "q2_ref"))
+        k1, k2 = np.array(values(data, "k1")), np.array(values(data, "k2"))
+        dh, wp = np.array(values(data, "energy_change")), np.array(values(data, "port_work"))
+    except (ValueError, KeyError) as e:
+        print(f"plot_visser.py: bad swing-model data: {e}", file=sys.stderr)
+        return 1
+    units = ["m", "m/s", "rad", "m"]
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+    ax = axes[0][0]
+    for i, h in enumerate(hs):
+        if np.isfinite(h).any():
+            ax.plot(t, h, label=f"h{i + 1} [{units[i]}]")
+    ax.axhline(0.0, color="k", linewidth=0.5)
+    ax.set_xlabel("t [s]")
+    ax.set_title(f"{data['title']}: error functions")
+    ax.legend(fontsize=7)
+    ax = axes[0][1]
+    for i, h in enumerate(hs):
+        if np.isfinite(h).any():
+            ax.semilogy(t, np.abs(h) + 1e-16, label=f"|h{i + 1}|")
+    ax.set_xlabel("t [s]")
+    ax.set_title("error functions, log scale")
+    ax.legend(fontsize=7)
+    ax = axes[0][2]
+    ax.plot(q1, q2, label="q2 (hip)")
+    ax.plot(q1, q2ref, "--", label="q2*(q1) (reference)")
+    ax.set_xlabel("q1 [m] (absolute)")
+    ax.set_ylabel("q2 [m]")
+    ax.set_title("hip trajectory (Fig. 11)")
+    ax.legend(fontsize=7)
+    ax = axes[1][0]
+    ax.plot(t, k1, label="k1 (stance / rear)")
+    ax.plot(t, k2, label="k2 (front, double support)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("k [N/m]")
+    ax.set_title("leg stiffness (Fig. 12)")
+    ax.legend(fontsize=7)
+    ax = axes[1][1]
+    ax.plot(t, dh, label="H(t) − H(0)")
+    ax.plot(t, wp, "--", label="∫⟨u|y⟩dt − E_td + E_lo")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("[J]")
+    twin = ax.twinx()
+    twin.plot(t, dh - wp, color="#7f7f7f", linewidth=0.8)
+    twin.set_ylabel("difference [J]", color="#7f7f7f")
+    ax.set_title("energy balance (Figs. 13-14)")
+    ax.legend(fontsize=7, loc="upper left")
+    if "basin" in data:
+        basin_panel(axes[1][2], data["basin"], "basin slice at lift-off")
+        axes[1][2].set_xlabel("forward speed q̇1 at lift-off [m/s]")
+        axes[1][2].set_ylabel("hip height q2 at lift-off [m]")
+    else:
+        axes[1][2].set_axis_off()
+    fig.tight_layout()
+    try:
+        fig.savefig(out, dpi=100)
+    except OSError as e:
+        print(f"plot_visser.py: cannot write {out}: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def main(argv):
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
@@ -69,6 +140,8 @@ def main(argv):
     try:
         with open(argv[1]) as f:
             data = json.load(f)
+        if data.get("kind") == "swing":
+            return plot_swing(data, argv[2], plt, np)
         t = np.array(values(data, "t"))
         h1, h2 = np.array(values(data, "h1")), np.array(values(data, "h2"))
         q1, q2, q2ref = np.array(values(data, "q1")), np.array(values(data, "q2")), np.array(values(data, "q2_ref"))

@@ -245,8 +245,8 @@ def report(o, out, env=None):
     out = fresh_dir(out)
     p = run(["report", "--out", out], o.stride, env=env)
     check(p.returncode == 0, f"report: exit {p.returncode}, stderr {p.stderr!r}")
-    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "visser_passive",
-                 "visser_vslip"):
+    for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "visser_feet",
+                 "visser_knees", "visser_passive", "visser_vslip"):
         check(f"report: running {name} ... " in p.stderr, f"no progress line for {name}: {p.stderr!r}")
         check(os.path.isfile(os.path.join(out, f"{name}_trajectory.csv")), f"{name}_trajectory.csv missing")
     check("report: stability analysis of rimless_wheel ... stable orbit" in p.stderr,
@@ -346,21 +346,30 @@ def check_report(o):
         check(cid in claims, f"claims.json lacks {cid}")
         c = claims[cid]
         check(c["paper"] == paper, f"{cid}: paper {c['paper']} vs {paper}")
-        check(c["scenario"] == "visser_vslip", f"{cid}: scenario {c['scenario']}")
+        model = cid.split(".")[1]
+        scenario = "visser_" + (model if model in ("feet", "knees") else "vslip")
+        check(c["scenario"] == scenario, f"{cid}: scenario {c['scenario']}")
         check(f"`{cid}`" in md, f"report.md lacks claim {cid}")
-    for cid in ("visser.slip.reference_speed", "visser.vslip.speed", "visser.vslip.cot",
-                "visser.vslip.max_multiplier"):
-        check(isinstance(claims[cid]["stride"], float), f"{cid}: no Stride value ({claims[cid]['note']})")
-    for cid in ("visser.vslip.speed", "visser.feet.speed", "visser.knees.speed"):
-        check(claims[cid]["tolerance"] == 0.02, f"{cid}: tolerance {claims[cid]['tolerance']}")
-    m = claims["visser.vslip.max_multiplier"]
-    check(m["verdict"] == ("reproduced" if m["stride"] < 1 else "differs"), f"one-sided verdict {m}")
+        check(isinstance(c["stride"], float), f"{cid}: no Stride value ({c['note']})")
+        check(c["verdict"] in ("reproduced", "differs"), f"{cid}: verdict {c['verdict']}")
+    for model in ("vslip", "feet", "knees"):
+        check(claims[f"visser.{model}.speed"]["tolerance"] == 0.02, f"{model}: speed tolerance")
+        check(claims[f"visser.{model}.cot"]["tolerance"] == 0.5, f"{model}: CoT tolerance")
+        m = claims[f"visser.{model}.max_multiplier"]
+        check(m["verdict"] == ("reproduced" if m["stride"] < 1 else "differs"), f"one-sided verdict {m}")
     visser = md.split("#### Visser: SLIP and V-SLIP\n", 1)
     check(len(visser) == 2, "report.md lacks the Visser section")
     for text in ("Passive gait family", "(reference)", "**Finding:**", "variational equations + saltation matrices",
                  "central finite differences of P", "Energy audit", "Rough terrain", "Basin slices at mid-stance",
                  "16 harmonics"):
         check(text in visser[-1], f"Visser section lacks {text!r}")
+    for title in ("V-SLIP with feet", "V-SLIP with knees"):
+        swing = md.split(f"#### Visser: {title}\n", 1)
+        check(len(swing) == 2, f"report.md lacks the section {title}")
+        for text in ("| average speed [m/s]", "| cost of transport eq. (20) |", "energy audit residual",
+                     "variational equations + saltation matrices", "central finite differences of P",
+                     "Basin slice on the lift-off section"):
+            check(text in swing[-1], f"{title} section lacks {text!r}")
     stability = md.split("### rimless_wheel\n", 1)[-1]
     check("#### Stability\n" in stability, "report.md lacks the Stability subsection of rimless_wheel")
     for text in ("orbit state: theta = ", "period: ", "residual ‖P(z) − z‖∞ per iteration: ",
@@ -376,7 +385,8 @@ def check_report(o):
                               capture_output=True).returncode == 0
     if have_mpl:
         for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "rimless_wheel_basin",
-                     "hzd_bauer_hzd", "hzd_rabbit_hzd", "visser_vslip_visser"):
+                     "hzd_bauer_hzd", "hzd_rabbit_hzd", "visser_vslip_visser", "visser_feet_visser",
+                     "visser_knees_visser"):
             png = os.path.join(out, f"{name}.png")
             with open(png, "rb") as f:
                 check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")

@@ -145,7 +145,9 @@ const std::vector<ModelInfo>& model_registry() {
                              hzd::walker_model_info("bauer"),
                              hzd::walker_model_info("rabbit"),
                              slip::slip_passive_info(),
-                             slip::slip_vslip_info()};
+                             slip::slip_vslip_info(),
+                             slip::slip_feet_info(),
+                             slip::slip_knees_info()};
     std::sort(r.begin(), r.end(), [](const ModelInfo& a, const ModelInfo& b) { return a.name < b.name; });
     return r;
   }();

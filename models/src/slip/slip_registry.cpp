@@ -6,6 +6,8 @@
 #include <utility>
 
 #include "stride/models/slip/vslip.hpp"
+#include "stride/models/slip/vslip_feet.hpp"
+#include "stride/models/slip/vslip_knees.hpp"
 
 namespace stride::models::slip {
 
@@ -153,6 +155,122 @@ ModelInfo slip_vslip_info() {
     m.initial_state = Vector::Zero(7);
     m.initial_state.head(4) = start;
     m.state_names = {"q1", "q2", "p1", "p2", "c1", "W_port", "W_abs"};
+    return m;
+  };
+  return info;
+}
+
+VslipFeetParams slip_feet_params_from(const ParameterSet& p) {
+  VslipFeetParams f;
+  static_cast<SlipParams&>(f) = slip_params_from(p);
+  f.foot_mass = entry_or(p, "foot_mass", f.foot_mass);
+  f.kappa_a = entry_or(p, "kappa_a", f.kappa_a);
+  f.kappa_w = entry_or(p, "kappa_w", f.kappa_w);
+  f.validate();
+  return f;
+}
+
+VslipKneesParams slip_knees_params_from(const ParameterSet& p) {
+  VslipKneesParams k;
+  k.base = slip_feet_params_from(p);
+  k.kappa_l = entry_or(p, "kappa_l", k.kappa_l);
+  k.kappa_n = entry_or(p, "kappa_n", k.kappa_n);
+  k.retraction = entry_or(p, "retraction", k.retraction);
+  k.validate();
+  return k;
+}
+
+Eigen::VectorXd swing_start_state(const Eigen::VectorXd& lift_off, int momentum_offset, int momenta,
+                                  const ParameterSet& p) {
+  const double factor = entry(p, "start_momentum");
+  if (!(factor > 0.0)) throw std::invalid_argument("slip model: start_momentum must be positive");
+  Eigen::VectorXd x = lift_off;
+  x[1] += entry(p, "start_height");
+  x.segment(momentum_offset, momenta) *= factor;
+  x[momentum_offset + 1] += entry(p, "start_vertical_momentum");
+  return x;
+}
+
+namespace {
+
+ParameterSet swing_defaults(bool knees) {
+  const VslipKneesParams d;
+  const VslipFeetParams& f = d.base;
+  ParameterSet s = {{"hip_mass", f.hip_mass},
+                    {"rest_length", f.rest_length},
+                    {"transition_margin", f.transition_margin},
+                    {"attack_angle", f.attack_angle},
+                    {"stiffness", f.stiffness},
+                    {"stiffness_min", f.stiffness_min},
+                    {"stiffness_max", f.stiffness_max},
+                    {"kappa_p", f.kappa_p},
+                    {"kappa_d", f.kappa_d},
+                    {"kappa_v", f.kappa_v},
+                    {"gravity", f.gravity},
+                    {"harmonics", 16.0},
+                    {"foot_mass", f.foot_mass},
+                    {"kappa_a", f.kappa_a},
+                    {"kappa_w", f.kappa_w}};
+  if (knees) {
+    s["kappa_l"] = d.kappa_l;
+    s["kappa_n"] = d.kappa_n;
+    s["retraction"] = d.retraction;
+  }
+  add_gait_defaults(s);
+  return s;
+}
+
+std::vector<std::string> with_audit_names(std::vector<std::string> names) {
+  for (const char* n : {"W_abs", "W_port", "E_td", "E_lo", "X"}) names.emplace_back(n);
+  return names;
+}
+
+}  // namespace
+
+ModelInfo slip_feet_info() {
+  ModelInfo info;
+  info.name = "slip.feet";
+  info.description =
+      "Visser et al. V-SLIP with feet (Sec. IV) under the Proposition 2 controller, started just after a "
+      "lift-off of the reference (states: q1, q2, q3, p1, p2, p3, c, sigma, q3_lo, W_abs, W_port, E_td, "
+      "E_lo, "
+      "X; double support: q1, q2, p1, p2, c_r, c_f + audit)";
+  info.defaults = swing_defaults(false);
+  info.make = [](const ParameterSet& p) {
+    const VslipFeetParams params = slip_feet_params_from(p);
+    const HipReference ref = hip_reference(*slip_reference_from(params, p));
+    const Eigen::VectorXd lo =
+        feet_lift_off_map(params, ref.step_length, reference_lift_off_state(params, ref));
+    ModelInstance m;
+    m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(params, ref, {.audit = true}));
+    m.initial_mode = "single_support";
+    m.initial_state = Vector::Zero(kFeetSingleSupportDim + kAuditStates);
+    m.initial_state.head(kFeetSingleSupportDim) = swing_start_state(lo, 3, 3, p);
+    m.state_names = with_audit_names({"q1", "q2", "q3", "p1", "p2", "p3", "c", "sigma", "q3_lo"});
+    return m;
+  };
+  return info;
+}
+
+ModelInfo slip_knees_info() {
+  ModelInfo info;
+  info.name = "slip.knees";
+  info.description =
+      "Visser et al. V-SLIP with knees (Sec. V) under the Proposition 3 controller, started just after a "
+      "lift-off of the reference (states: q1, q2, q3, q4, p1, p2, p3, p4, c, sigma, q3_lo, q4_lo + audit)";
+  info.defaults = swing_defaults(true);
+  info.make = [](const ParameterSet& p) {
+    const VslipKneesParams params = slip_knees_params_from(p);
+    const HipReference ref = hip_reference(*slip_reference_from(params.base, p));
+    const Eigen::VectorXd lo =
+        knees_lift_off_map(params, ref.step_length, reference_lift_off_state(params.base, ref));
+    ModelInstance m;
+    m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_knees(params, ref, {.audit = true}));
+    m.initial_mode = "single_support";
+    m.initial_state = Vector::Zero(kKneesSingleSupportDim + kAuditStates);
+    m.initial_state.head(kKneesSingleSupportDim) = swing_start_state(lo, 4, 4, p);
+    m.state_names =
+        with_audit_names({"q1", "q2", "q3", "q4", "p1", "p2", "p3", "p4", "c", "sigma", "q3_lo", "q4_lo"});
     return m;
   };
   return info;

@@ -89,3 +89,42 @@ TEST(SlipRegistry, MisuseThrows) {
   EXPECT_THROW(models::make_model("slip.passive", {{"kappa_p", 1.0}}),
                std::invalid_argument);  // no such parameter
 }
+
+// slip.feet / slip.knees start just after a lift-off of the reference (the swing-leg models'
+// lift-off maps applied to reference_lift_off_state), perturbed as documented, with zero audit
+// states; the defaults carry Sec. IV-C / V-C's parameters.
+TEST(SlipRegistry, SwingLegModelsStartAfterALiftOff) {
+  const auto& fd = models::find_model("slip.feet").defaults;
+  EXPECT_EQ(fd.at("foot_mass"), 2.5);
+  EXPECT_EQ(fd.at("kappa_a"), 1000.0);
+  EXPECT_EQ(fd.at("kappa_w"), 40.0);
+  const auto& kd = models::find_model("slip.knees").defaults;
+  EXPECT_EQ(kd.at("kappa_l"), 1000.0);
+  EXPECT_EQ(kd.at("kappa_n"), 40.0);
+  EXPECT_EQ(kd.at("retraction"), 0.075);
+
+  const slip::VslipFeetParams fp = slip::slip_feet_params_from(fd);
+  const slip::HipReference ref = slip::hip_reference(*slip::slip_reference_from(fp, fd));
+  const Eigen::VectorXd lo =
+      slip::feet_lift_off_map(fp, ref.step_length, slip::reference_lift_off_state(fp, ref));
+  const models::ModelInstance f =
+      models::make_model("slip.feet", {{"start_height", 0.01}, {"start_momentum", 0.9}});
+  ASSERT_EQ(f.initial_state.size(), slip::kFeetSingleSupportDim + slip::kAuditStates);
+  EXPECT_EQ(f.state_names.size(), static_cast<std::size_t>(f.initial_state.size()));
+  EXPECT_EQ(f.initial_mode, "single_support");
+  EXPECT_NEAR(f.initial_state[0], lo[0], 1e-12);
+  EXPECT_NEAR(f.initial_state[1], lo[1] + 0.01, 1e-12);
+  for (int i = 3; i < 6; ++i) EXPECT_NEAR(f.initial_state[i], 0.9 * lo[i], 1e-12) << i;
+  for (int i = 6; i < slip::kFeetSingleSupportDim; ++i) EXPECT_EQ(f.initial_state[i], lo[i]) << i;
+  EXPECT_EQ(f.initial_state.tail(slip::kAuditStates).cwiseAbs().maxCoeff(), 0.0);
+
+  const models::ModelInstance k = models::make_model("slip.knees");
+  ASSERT_EQ(k.initial_state.size(), slip::kKneesSingleSupportDim + slip::kAuditStates);
+  EXPECT_EQ(k.state_names.size(), static_cast<std::size_t>(k.initial_state.size()));
+  const slip::VslipKneesParams kp = slip::slip_knees_params_from(kd);
+  const Eigen::VectorXd klo =
+      slip::knees_lift_off_map(kp, ref.step_length, slip::reference_lift_off_state(kp.base, ref));
+  EXPECT_LT((k.initial_state.head(slip::kKneesSingleSupportDim) - klo).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_THROW(models::make_model("slip.knees", {{"retraction", 1.5}}), std::invalid_argument);
+  EXPECT_THROW(models::make_model("slip.feet", {{"foot_mass", -1.0}}), std::invalid_argument);
+}

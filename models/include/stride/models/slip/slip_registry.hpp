@@ -1,6 +1,7 @@
 #pragma once
 /// \file slip_registry.hpp
-/// The SLIP walkers of Visser et al. as registry models ("slip.passive", "slip.vslip"), so that
+/// The SLIP walkers of Visser et al. as registry models ("slip.passive", "slip.vslip",
+/// "slip.feet", "slip.knees"), so that
 /// scenario files, `stride simulate` and `stride report` can build them from a name and a table
 /// of numbers.
 ///
@@ -23,6 +24,8 @@
 #include "stride/models/slip/passive_slip.hpp"
 #include "stride/models/slip/reference_gait.hpp"
 #include "stride/models/slip/slip_params.hpp"
+#include "stride/models/slip/vslip_feet.hpp"
+#include "stride/models/slip/vslip_knees.hpp"
 
 namespace stride::models::slip {
 
@@ -50,5 +53,30 @@ ModelInfo slip_passive_info();
 /// W_abs in "single"), starting at (0, y + start_height, start_momentum · p1*,
 /// start_vertical_momentum, 0, 0, 0) with y, p1* from the reference's passive gait.
 ModelInfo slip_vslip_info();
+
+/// VslipFeetParams from a full table: slip_params_from plus foot_mass, kappa_a, kappa_w (Sec. IV-C;
+/// missing entries keep their defaults). \throws std::invalid_argument for invalid values.
+VslipFeetParams slip_feet_params_from(const ParameterSet& parameters);
+
+/// VslipKneesParams from a full table: slip_feet_params_from plus kappa_l, kappa_n, retraction
+/// (Sec. V-C). \throws std::invalid_argument for invalid values.
+VslipKneesParams slip_knees_params_from(const ParameterSet& parameters);
+
+/// The perturbed start of a swing-leg model from its single-support state just after a lift-off
+/// of the reference (our choice of start): q2 += start_height, the `momenta` momenta from index
+/// `momentum_offset` (p1, p2, ...) times start_momentum, p2 += start_vertical_momentum.
+Eigen::VectorXd swing_start_state(const Eigen::VectorXd& lift_off, int momentum_offset, int momenta,
+                                  const ParameterSet& parameters);
+
+/// The registry entry "slip.feet": make_vslip_feet (audited, SwingModelOptions::audit) on the
+/// hip_reference of slip_reference_from, starting in "single_support" from swing_start_state of
+/// feet_lift_off_map(reference_lift_off_state) (momenta p1, p2, p3), audit states zero. Extra
+/// parameters: foot_mass [kg], kappa_a, kappa_w (Sec. IV-C).
+ModelInfo slip_feet_info();
+
+/// The registry entry "slip.knees": make_vslip_knees (audited), started like slip.feet from
+/// knees_lift_off_map (momenta p1..p4). Extra parameters: kappa_l, kappa_n, retraction [m]
+/// (Sec. V-C).
+ModelInfo slip_knees_info();
 
 }  // namespace stride::models::slip
