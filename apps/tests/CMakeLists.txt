@@ -18,7 +18,7 @@ foreach(check help simulate simulate_odeint errors missing report report_without
            COMMAND ${STRIDE_TEST_PYTHON} ${cli_test} --stride $<TARGET_FILE:stride_cli>
                    --source ${PROJECT_SOURCE_DIR} --fixtures ${CMAKE_CURRENT_SOURCE_DIR}/fixtures
                    --work ${cli_work}/${check} ${check})
-  set_tests_properties(stride_cli.${check} PROPERTIES TIMEOUT 300 LABELS cli)
+  set_tests_properties(stride_cli.${check} PROPERTIES TIMEOUT 600 LABELS cli)
 endforeach()
 
 # The analysis commands (orbit, floquet, basin, continue) on scenarios/rimless_wheel.toml,

@@ -18,7 +18,7 @@ import shutil
 import subprocess
 import sys
 
-TIMEOUT_S = 120
+TIMEOUT_S = 240  # one `stride report` takes ~45 s on 2 shared cores (HZD and Visser studies)
 
 # Bouncing ball of scenarios/bouncing_ball.toml: h0 = 1 m, v0 = 0, g = 9.81 m/s², e = 0.8.
 G, E, H0 = 9.81, 0.8, 1.0
