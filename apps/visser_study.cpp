@@ -800,6 +800,7 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
 
   // Figure data.
   const std::string base = sc.name + "_visser";
+  double max_h2_late = 0.0;  // max |h2| over the second half of the scenario's run [m/s]
   {
     std::ofstream f(ctx.out_dir / (base + ".json"));
     JsonWriter j(f);
@@ -831,6 +832,8 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
       dh[i] = m.energy(mode, x) - h0;
       work[i] = x[a + 1] - x[a + 2] + x[a + 3];
     }
+    for (Eigen::Index i = n / 2; i < n; ++i)
+      if (std::isfinite(h[1][i])) max_h2_late = std::max(max_h2_late, std::abs(h[1][i]));
     j.field("t", t).field("q1", q1).field("q2", q2).field("q2_ref", q2ref);
     j.field("h1", h[0]).field("h2", h[1]).field("h3", h[2]).field("h4", h[3]);
     j.field("k1", k1).field("k2", k2).field("energy_change", dh).field("port_work", work);
@@ -921,6 +924,12 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
              ? "**yes**"
              : "**no**")
      << ".\n\n";
+  md << "The forward-speed error h2 = q̇1*(q1) − q̇1 is not controlled in single support (" << m.proposition
+     << " steers h1 and the swing leg only): over the second half of this scenario's run max |h2| = "
+     << format_rounded(max_h2_late, 4)
+     << " m/s, i.e. the hip slows well below the reference while the swing leg is brought forward — the lag "
+        "behind the V-SLIP that Sec. VI describes, and the reason the step takes longer than the "
+        "reference's.\n\n";
   md << "Closed-loop periodic orbit (lift-off section, chart (q2, p1, p2, c_r, c_f)):\n\n";
   if (orbit.converged) {
     md << "| method | multipliers | max \\|λ\\| |\n|---|---|---|\n";
