@@ -415,4 +415,23 @@ void write_claims_json(const std::vector<ClaimResult>& results, const std::files
   if (!out) throw RuntimeFailure("error while writing " + path.string());
 }
 
+ClaimResult make_claim(const std::string& id, const std::string& scenario, const std::string& description,
+                       std::optional<double> paper, std::optional<double> stride, const std::string& unit,
+                       double tolerance, std::string note) {
+  ClaimResult c;
+  c.id = id;
+  c.scenario = scenario;
+  c.description = description;
+  c.paper = paper;
+  c.stride = stride;
+  c.unit = unit;
+  c.tolerance = tolerance;
+  c.note = std::move(note);
+  const auto rel = c.relative_difference();
+  c.verdict = !stride || !paper                    ? Verdict::kNotComputed
+              : rel && std::abs(*rel) <= tolerance ? Verdict::kReproduced
+                                                   : Verdict::kDiffers;
+  return c;
+}
+
 }  // namespace stride::cli

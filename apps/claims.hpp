@@ -41,6 +41,13 @@ struct ClaimResult {
   [[nodiscard]] std::optional<double> relative_difference() const;
 };
 
+/// A claim computed outside the registry (a study): fills the fields and decides the verdict by
+/// the relative tolerance — kReproduced when |(stride − paper)/paper| ≤ tolerance, kDiffers
+/// otherwise, kNotComputed when either value is missing.
+ClaimResult make_claim(const std::string& id, const std::string& scenario, const std::string& description,
+                       std::optional<double> paper, std::optional<double> stride, const std::string& unit,
+                       double tolerance, std::string note);
+
 /// A claim of the registry.
 struct ClaimDefinition {
   std::string id;           ///< e.g. "classic.bouncing_ball.impact_time_1"

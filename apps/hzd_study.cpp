@@ -149,25 +149,6 @@ std::string violations_text(const std::vector<multibody::ContactViolation>& v) {
   return text;
 }
 
-ClaimResult make_claim(const std::string& id, const std::string& scenario, const std::string& description,
-                       std::optional<double> paper, std::optional<double> stride, const std::string& unit,
-                       double tolerance, std::string note) {
-  ClaimResult c;
-  c.id = id;
-  c.scenario = scenario;
-  c.description = description;
-  c.paper = paper;
-  c.stride = stride;
-  c.unit = unit;
-  c.tolerance = tolerance;
-  c.note = std::move(note);
-  const auto rel = c.relative_difference();
-  c.verdict = !stride || !paper                    ? Verdict::kNotComputed
-              : rel && std::abs(*rel) <= tolerance ? Verdict::kReproduced
-                                                   : Verdict::kDiffers;
-  return c;
-}
-
 std::string complex_list(const Eigen::VectorXcd& v, int first) {
   std::string out;
   for (Eigen::Index i = first; i < v.size(); ++i) {

@@ -61,25 +61,6 @@ int count_option(const models::ParameterSet& o, const char* key, int lo, int hi)
   return static_cast<int>(v);
 }
 
-ClaimResult make_claim(const std::string& id, const std::string& scenario, const std::string& description,
-                       std::optional<double> paper, std::optional<double> stride, const std::string& unit,
-                       double tolerance, std::string note) {
-  ClaimResult c;
-  c.id = id;
-  c.scenario = scenario;
-  c.description = description;
-  c.paper = paper;
-  c.stride = stride;
-  c.unit = unit;
-  c.tolerance = tolerance;
-  c.note = std::move(note);
-  const auto rel = c.relative_difference();
-  c.verdict = !stride || !paper                    ? Verdict::kNotComputed
-              : rel && std::abs(*rel) <= tolerance ? Verdict::kReproduced
-                                                   : Verdict::kDiffers;
-  return c;
-}
-
 // A claim without a paper value whose verdict is the propositions' claim max |λ| < 1.
 ClaimResult multiplier_claim(const std::string& id, const std::string& scenario, const std::string& model,
                              std::optional<double> radius, std::string note) {
