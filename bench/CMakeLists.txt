@@ -27,3 +27,9 @@ target_link_libraries(bench_basin PRIVATE stride_analysis stride_models benchmar
 # `bench_hzd --export-peer FILE` feeds the scipy peer (bench/peers/run_walker_peer.sh).
 add_executable(bench_hzd hzd_bench.cpp)
 target_link_libraries(bench_hzd PRIVATE stride_analysis stride_models benchmark::benchmark stride_warnings)
+
+# bench_vslip_feet: the V-SLIP with feet closed loop (issue #4): the reference's Fourier series,
+# the RHS of both phases, one step and one Poincaré map with CVODE BDF and Adams;
+# `bench_vslip_feet --export-peer FILE` feeds the scipy peer (bench/peers/run_vslip_feet_peer.sh).
+add_executable(bench_vslip_feet vslip_feet_bench.cpp)
+target_link_libraries(bench_vslip_feet PRIVATE stride_analysis stride_models benchmark::benchmark stride_warnings)

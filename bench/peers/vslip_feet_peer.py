@@ -21,8 +21,8 @@ Stride writes this file with stride::models::slip::vslip_feet_peer_json().
 Usage:
   vslip_feet_peer.py INPUT.json --mode step      [--repeat N] [--rtol 1e-8] [--atol 1e-10] [--method RK45]
   vslip_feet_peer.py INPUT.json --mode poincare  [...]
-Output (stdout, JSON): {"mode", "state", "time", "events", "rhs_evaluations", "wall_time_per_call",
-  "repeat", "rtol", "atol", "method"}.
+Output (stdout, JSON): {"mode", "state", "time", "events", "rhs_evaluations", "wall_time_per_call"
+  (mean), "wall_time_median", "cpu_time_median" (thread CPU time), "repeat", "rtol", "atol", "method"}.
   step:     state = single-support state just after the next lift-off (9 entries), time = step time.
   poincare: state = double-support state just before the next lift-off (6 entries; the Poincare
             map on the lift-off section, Stride's PoincareMap with Section::event(
@@ -324,7 +324,10 @@ def main():
     opts = dict(rtol=args.rtol, atol=args.atol, method=args.method)
     result = None
     t_start = time.perf_counter()
+    calls, cpu = [], []
     for _ in range(max(1, args.repeat)):
+        t_call = time.perf_counter()
+        c_call = time.thread_time()
         model.nrhs = 0
         if args.mode == "step":
             x0 = np.asarray(data["state"], dtype=float)
@@ -334,10 +337,14 @@ def main():
             xs = np.asarray(data["section_state"], dtype=float)
             pre, _, t, ev = model.run_until_lift_off(model.lift_off(xs), "single_support", 0.0, opts)
             result = (pre, t, ev + 1)
+        calls.append(time.perf_counter() - t_call)
+        cpu.append(time.thread_time() - c_call)
     wall = (time.perf_counter() - t_start) / max(1, args.repeat)
     state, t, ev = result
     json.dump(dict(mode=args.mode, state=[float(v) for v in state], time=float(t), events=ev,
-                   rhs_evaluations=model.nrhs, wall_time_per_call=wall, repeat=max(1, args.repeat),
+                   rhs_evaluations=model.nrhs, wall_time_per_call=wall,
+                   wall_time_median=sorted(calls)[len(calls) // 2],
+                   cpu_time_median=sorted(cpu)[len(cpu) // 2], repeat=max(1, args.repeat),
                    rtol=args.rtol, atol=args.atol, method=args.method), sys.stdout, indent=1)
     sys.stdout.write("\n")
 

@@ -1,6 +1,7 @@
 #include "stride/models/slip/reference_gait.hpp"
 
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -13,33 +14,51 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 }
 
-double FourierSeries::value(double x) const {
-  const double w = kTwoPi / period;
-  double s = mean;
-  for (int k = 1; k <= harmonics(); ++k) {
-    s += cos_coeffs[k - 1] * std::cos(k * w * x) + sin_coeffs[k - 1] * std::sin(k * w * x);
+namespace {
+/// Σ_k (a_k cos kθ + b_k sin kθ) weighted by 1, kω and (kω)² (the value and the first two
+/// derivatives, before the signs and the mean), θ = ωx, by the angle-addition recurrence from one
+/// sin/cos (the callers that need one sum let the compiler drop the others).
+struct FourierSums {
+  double c0 = 0.0;  // Σ a_k cos + b_k sin
+  double s1 = 0.0;  // Σ kω (b_k cos − a_k sin)
+  double c2 = 0.0;  // Σ (kω)² (a_k cos + b_k sin)
+};
+
+FourierSums fourier_sums(const Vector& a, const Vector& b, double w, double x) {
+  FourierSums r;
+  const double theta = w * x;
+  const double c1 = std::cos(theta), s1 = std::sin(theta);
+  double ck = c1, sk = s1;
+  const Eigen::Index n = a.size();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double kw = static_cast<double>(k + 1) * w;
+    const double even = a[k] * ck + b[k] * sk;
+    r.c0 += even;
+    r.s1 += kw * (b[k] * ck - a[k] * sk);
+    r.c2 += kw * kw * even;
+    const double cn = ck * c1 - sk * s1;
+    sk = sk * c1 + ck * s1;
+    ck = cn;
   }
-  return s;
+  return r;
+}
+}  // namespace
+
+double FourierSeries::value(double x) const {
+  return mean + fourier_sums(cos_coeffs, sin_coeffs, kTwoPi / period, x).c0;
 }
 
 double FourierSeries::derivative(double x) const {
-  const double w = kTwoPi / period;
-  double s = 0.0;
-  for (int k = 1; k <= harmonics(); ++k) {
-    const double kw = k * w;
-    s += kw * (-cos_coeffs[k - 1] * std::sin(kw * x) + sin_coeffs[k - 1] * std::cos(kw * x));
-  }
-  return s;
+  return fourier_sums(cos_coeffs, sin_coeffs, kTwoPi / period, x).s1;
 }
 
 double FourierSeries::second_derivative(double x) const {
-  const double w = kTwoPi / period;
-  double s = 0.0;
-  for (int k = 1; k <= harmonics(); ++k) {
-    const double kw = k * w;
-    s -= kw * kw * (cos_coeffs[k - 1] * std::cos(kw * x) + sin_coeffs[k - 1] * std::sin(kw * x));
-  }
-  return s;
+  return -fourier_sums(cos_coeffs, sin_coeffs, kTwoPi / period, x).c2;
+}
+
+FourierSample FourierSeries::evaluate(double x) const {
+  const FourierSums r = fourier_sums(cos_coeffs, sin_coeffs, kTwoPi / period, x);
+  return {mean + r.c0, r.s1, -r.c2};
 }
 
 void FourierSeries::validate() const {
@@ -101,6 +120,36 @@ ReferenceGait::ReferenceGait(FourierSeries height, FourierSeries speed, Referenc
     throw std::invalid_argument("ReferenceGait: touchdown_state: expected 5, got " +
                                 std::to_string(info_.touchdown_state.size()));
   }
+}
+
+ReferenceGaitSample ReferenceGait::sample(double q1) const {
+  // Both series have the period D (checked by the constructor): one sin/cos of ωq1 and one
+  // recurrence up to the larger number of harmonics.
+  const double w = kTwoPi / height_.period;
+  const double c1 = std::cos(w * q1), s1 = std::sin(w * q1);
+  const Eigen::Index nh = height_.cos_coeffs.size(), ns = speed_.cos_coeffs.size();
+  const Eigen::Index n = std::max(nh, ns);
+  double h0 = 0.0, h1 = 0.0, h2 = 0.0, v0 = 0.0, v1 = 0.0;
+  double ck = c1, sk = s1;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double kw = static_cast<double>(k + 1) * w;
+    if (k < nh) {
+      const double a = height_.cos_coeffs[k], b = height_.sin_coeffs[k];
+      const double even = a * ck + b * sk;
+      h0 += even;
+      h1 += kw * (b * ck - a * sk);
+      h2 += kw * kw * even;
+    }
+    if (k < ns) {
+      const double a = speed_.cos_coeffs[k], b = speed_.sin_coeffs[k];
+      v0 += a * ck + b * sk;
+      v1 += kw * (b * ck - a * sk);
+    }
+    const double cn = ck * c1 - sk * s1;
+    sk = sk * c1 + ck * s1;
+    ck = cn;
+  }
+  return {height_.mean + h0, h1, -h2, speed_.mean + v0, v1};
 }
 
 void ReferenceGaitOptions::validate() const {

@@ -132,6 +132,22 @@ VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T
 
 double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
 
+/// The reference quantities the controllers need at q1: from the ReferenceGait in one pass
+/// (ReferenceGait::sample, one sin/cos for both series) when the reference has one, else from the
+/// HipReference's functions (the speed terms only when `with_speed`).
+ReferenceGaitSample reference_at(const HipReference& ref, double q1, bool with_speed) {
+  if (ref.gait) return ref.gait->sample(q1);
+  ReferenceGaitSample r;
+  r.height = ref.height(q1);
+  r.height_slope = ref.height_slope(q1);
+  r.height_curvature = ref.height_curvature(q1);
+  if (with_speed) {
+    r.speed = ref.speed(q1);
+    r.speed_slope = ref.speed_slope(q1);
+  }
+  return r;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- parameters
@@ -190,24 +206,23 @@ Eigen::Vector2d double_support_control(const VslipFeetParams& p, const HipRefere
   return own_double_support_control(p, ref, x, band);
 }
 
-Eigen::Vector2d own_double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
-                                           bool band) {
-  check_size("own_double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-  const DsTerms t = ds_terms(p, x);
+namespace {
+/// Proposition 1, eqs. (9) (band) and (10), from the drift terms and the reference sample.
+Eigen::Vector2d ds_control(const VslipFeetParams& p, const ReferenceGaitSample& r, const DsTerms& t,
+                           const VecIn& x, bool band) {
   const Eigen::Matrix2d g = t.b / p.hip_mass;
-  const double q1 = x[0];
-  const double s = ref.height_slope(q1);
-  const double h1 = ref.height(q1) - x[1];
+  const double s = r.height_slope;
+  const double h1 = r.height - x[1];
   const double lf_h1 = s * t.qd[0] - t.qd[1];
-  const double lf2_h1 = ref.height_curvature(q1) * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
+  const double lf2_h1 = r.height_curvature * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
   const Eigen::RowVector2d a1 = s * g.row(0) - g.row(1);
   const double v1 = lf2_h1 + p.kappa_d * lf_h1 + p.kappa_p * h1;
   Eigen::Vector2d u;
   if (band) {
     u = -a1.transpose() * (v1 / a1.squaredNorm());  // eq. (9), Euclidean pseudo-inverse
   } else {
-    const double h2 = ref.speed(q1) - t.qd[0];
-    const double lf_h2 = ref.speed_slope(q1) * t.qd[0] - t.a0[0];
+    const double h2 = r.speed - t.qd[0];
+    const double lf_h2 = r.speed_slope * t.qd[0] - t.a0[0];
     Eigen::Matrix2d a;
     a.row(0) = a1;
     a.row(1) = -g.row(0);
@@ -217,12 +232,22 @@ Eigen::Vector2d own_double_support_control(const VslipFeetParams& p, const HipRe
   const double hi = p.stiffness_max - p.stiffness;
   return {clip(u[0], lo, hi), clip(u[1], lo, hi)};
 }
+}  // namespace
+
+Eigen::Vector2d own_double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
+                                           bool band) {
+  check_size("own_double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
+  return ds_control(p, reference_at(ref, x[0], !band), ds_terms(p, x), x, band);
+}
 
 void double_support_rhs(const VslipFeetParams& p, const HipReference& ref, bool band, const VecIn& x,
                         Eigen::Ref<Eigen::VectorXd> dx) {
   check_size("double_support_rhs", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
   const DsTerms t = ds_terms(p, x);
-  const Eigen::Vector2d u = double_support_control(p, ref, x, band);
+  // The Proposition 1 law of own_double_support_control (equal to vslip_control() to rounding,
+  // test DoubleSupportControllerIsTheVslipOne) on the drift terms computed once, with the
+  // reference in one pass.
+  const Eigen::Vector2d u = ds_control(p, reference_at(ref, x[0], !band), t, x, band);
   const Eigen::Vector2d force = p.hip_mass * t.a0 + t.b * u;  // ṗ = −∂H/∂q + B u (eq. (5))
   dx.setZero();
   dx[0] = t.qd[0];
@@ -317,45 +342,71 @@ Eigen::Vector2d feet_foot_velocity(const VslipFeetParams& p, const VecIn& x) {
 }
 
 namespace {
-/// q̈ = a0 + G u from the port-Hamiltonian form (13): q̈ = d/dt(S⁻¹v) = (d S⁻¹/dt) v + S⁻¹M⁻¹ṗ.
-void feet_accelerations(const VslipFeetParams& p, const VecIn& x, Eigen::Vector3d& qd, Eigen::Vector3d& a0,
-                        Eigen::Matrix<double, 3, 2>& g) {
-  const Eigen::Matrix<double, 6, 1> grad = feet_energy_gradient(p, x);
-  const Eigen::Matrix<double, 6, 6> j = feet_interconnection(p, x);
-  const Eigen::Matrix<double, 6, 2> b = feet_input_matrix(p, x);
-  const Eigen::Matrix<double, 6, 1> drift = j * grad;
-  qd = drift.head<3>();
-  const double d = p.com_offset();
-  const double q3 = x[2];
-  const Eigen::Vector3d v = grad.tail<3>();
-  const Eigen::Matrix3d si = feet_velocity_map(p, q3).inverse();
-  const Eigen::Matrix3d minv = feet_body_mass(p).inverse();
-  Eigen::Vector3d sdot_v(-d * std::cos(q3) * qd[2] * v[2], -d * std::sin(q3) * qd[2] * v[2], 0.0);
-  a0 = sdot_v + si * minv * drift.tail<3>();
-  g = si * minv * b.bottomRows<3>();
-}
-}  // namespace
-
-Eigen::Vector2d feet_single_support_control(const VslipFeetParams& p, const HipReference& ref,
-                                            const VecIn& x) {
-  check_size("feet_single_support_control", x.size(), kFeetSingleSupportDim,
-             kFeetSingleSupportDim + kAuditStates);
-  Eigen::Vector3d qd, a0;
+/// Everything the single-support flow (13) and the Proposition 2 controller (14) share, computed
+/// once per state in fixed-size storage. With v = ∂H/∂p = M_ss⁻¹p and the S⁻¹ of eq. (11),
+/// S⁻¹ = [[1, 0, −d sin q3], [0, 1, d cos q3], [0, 0, 1]]:
+/// - q̇ = S⁻¹ v (the top rows of J∇H);
+/// - the drift ṗ0 = −S⁻ᵀ ∂H/∂q: the block S⁻ᵀ(Dᵀ − D)S⁻¹ of J vanishes because D = ∂(Sᵀp)/∂q
+///   has its only entry on the diagonal, D(3,3) = d cos q3 p1 + d sin q3 p2;
+/// - the p rows of [0; B], S⁻ᵀ [[∂φ1/∂q1, 0], [∂φ1/∂q2, 0], [0, 1]];
+/// - q̈ = a0 + G u, a0 = Ṡ⁻¹ v + S⁻¹M⁻¹ṗ0 and G = S⁻¹M⁻¹B.
+/// These are the entries of feet_energy_gradient, feet_interconnection and feet_input_matrix
+/// multiplied out (the tests check the flow against those matrices and the Lagrange equations).
+struct FeetTerms {
+  Eigen::Vector3d v;              // M_ss⁻¹ p
+  Eigen::Vector3d qd;             // q̇
+  Eigen::Vector3d pd0;            // ṗ without the input
+  Eigen::Matrix<double, 3, 2> b;  // ṗ = ṗ0 + b u
+  Eigen::Vector3d a0;             // q̈ = a0 + g u
   Eigen::Matrix<double, 3, 2> g;
-  feet_accelerations(p, x, qd, a0, g);
-  const double q1 = x[0];
-  const double s = ref.height_slope(q1);
-  const double h1 = ref.height(q1) - x[1];
-  const double lf_h1 = s * qd[0] - qd[1];
-  const double lf2_h1 = ref.height_curvature(q1) * qd[0] * qd[0] + s * a0[0] - a0[1];
+};
+
+FeetTerms feet_terms(const VslipFeetParams& p, const VecIn& x) {
+  FeetTerms t;
+  const double m = p.swing_body_mass();
+  const double d = p.com_offset();
+  const double jc = p.com_inertia();
+  const double l0 = p.rest_length;
+  const double s3 = std::sin(x[2]), c3 = std::cos(x[2]);
+  t.v << x[3] / m, x[4] / m, x[5] / jc;
+  t.qd << t.v[0] - d * s3 * t.v[2], t.v[1] + d * c3 * t.v[2], t.v[2];
+  const double rx = x[0] - x[6], ry = x[1];
+  const double l = std::sqrt(rx * rx + ry * ry);
+  // ∂H/∂q (feet_energy_gradient) and ṗ0 = −S⁻ᵀ ∂H/∂q.
+  const double dv0 = p.stiffness * (l - l0) * rx / l;
+  const double dv1 = m * p.gravity + p.stiffness * (l - l0) * ry / l;
+  const double dv2 = -m * p.gravity * d * c3;
+  t.pd0 << -dv0, -dv1, d * s3 * dv0 - d * c3 * dv1 - dv2;
+  const double b0 = (l0 - l) * rx / l, b1 = (l0 - l) * ry / l;  // ∂φ1/∂q
+  t.b << b0, 0.0, b1, 0.0, -d * s3 * b0 + d * c3 * b1, 1.0;
+  // S⁻¹ M⁻¹ f for a generalized force f.
+  const auto accel = [&](double f0, double f1, double f2) {
+    const double w0 = f0 / m, w1 = f1 / m, w2 = f2 / jc;
+    return Eigen::Vector3d(w0 - d * s3 * w2, w1 + d * c3 * w2, w2);
+  };
+  const Eigen::Vector3d sdot_v(-d * c3 * t.qd[2] * t.v[2], -d * s3 * t.qd[2] * t.v[2], 0.0);
+  t.a0 = sdot_v + accel(t.pd0[0], t.pd0[1], t.pd0[2]);
+  t.g.col(0) = accel(t.b(0, 0), t.b(1, 0), t.b(2, 0));
+  t.g.col(1) = accel(0.0, 0.0, 1.0);
+  return t;
+}
+
+/// Proposition 2, eq. (14), with the stiffness clip of the file comment.
+Eigen::Vector2d feet_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
+                             const FeetTerms& t) {
+  const ReferenceGaitSample r = reference_at(ref, x[0], false);
+  const double s = r.height_slope;
+  const double h1 = r.height - x[1];
+  const double lf_h1 = s * t.qd[0] - t.qd[1];
+  const double lf2_h1 = r.height_curvature * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
   const MinimumJerk swing(x[8], std::numbers::pi - p.attack_angle, ref.single_support_time);
   const ReferenceSample r3 = swing(x[7]);
   const double h3 = r3.value - x[2];
-  const double lf_h3 = r3.rate - qd[2];
-  const double lf2_h3 = r3.acceleration - a0[2];
+  const double lf_h3 = r3.rate - t.qd[2];
+  const double lf2_h3 = r3.acceleration - t.a0[2];
   Eigen::Matrix2d a;
-  a.row(0) = s * g.row(0) - g.row(1);
-  a.row(1) = -g.row(2);
+  a.row(0) = s * t.g.row(0) - t.g.row(1);
+  a.row(1) = -t.g.row(2);
   const Eigen::Vector2d v(lf2_h1 + p.kappa_d * lf_h1 + p.kappa_p * h1,
                           lf2_h3 + p.kappa_w * lf_h3 + p.kappa_a * h3);
   Eigen::Vector2d u = -a.partialPivLu().solve(v);  // eq. (14)
@@ -369,20 +420,27 @@ Eigen::Vector2d feet_single_support_control(const VslipFeetParams& p, const HipR
   }
   return u;
 }
+}  // namespace
+
+Eigen::Vector2d feet_single_support_control(const VslipFeetParams& p, const HipReference& ref,
+                                            const VecIn& x) {
+  check_size("feet_single_support_control", x.size(), kFeetSingleSupportDim,
+             kFeetSingleSupportDim + kAuditStates);
+  return feet_control(p, ref, x, feet_terms(p, x));
+}
 
 void feet_single_support_rhs(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
                              Eigen::Ref<Eigen::VectorXd> dx) {
   check_size("feet_single_support_rhs", x.size(), kFeetSingleSupportDim,
              kFeetSingleSupportDim + kAuditStates);
-  const Eigen::Matrix<double, 6, 1> grad = feet_energy_gradient(p, x);
-  const Eigen::Matrix<double, 6, 2> b = feet_input_matrix(p, x);
-  const Eigen::Vector2d u = feet_single_support_control(p, ref, x);
-  const Eigen::Matrix<double, 6, 1> f = feet_interconnection(p, x) * grad + b * u;  // eq. (13)
+  const FeetTerms t = feet_terms(p, x);
+  const Eigen::Vector2d u = feet_control(p, ref, x, t);
   dx.setZero();
-  dx.head<6>() = f;
+  dx.head<3>() = t.qd;                 // eq. (13): q̇ = S⁻¹ ∂H/∂p
+  dx.segment<3>(3) = t.pd0 + t.b * u;  // ṗ = −S⁻ᵀ ∂H/∂q + B u
   dx[7] = 1.0;
   if (dx.size() > kFeetSingleSupportDim) {
-    const double power = u.dot(b.transpose() * grad);  // ⟨u|y⟩, y = [0 Bᵀ]∇H
+    const double power = u.dot(t.b.transpose() * t.v);  // ⟨u|y⟩, y = [0 Bᵀ]∇H
     dx[kFeetSingleSupportDim + 0] = std::abs(power);
     dx[kFeetSingleSupportDim + 1] = power;
   }

@@ -8,6 +8,13 @@
 
 namespace stride::models::slip {
 
+/// Value and first two derivatives of a FourierSeries at one x (FourierSeries::evaluate).
+struct FourierSample {
+  double value = 0.0;              ///< s(x)
+  double derivative = 0.0;         ///< ds/dx
+  double second_derivative = 0.0;  ///< d²s/dx²
+};
+
 /// A finite Fourier series of period P in x:
 /// s(x) = mean + Σ_{k=1}^{N} (cos_k cos(k ω x) + sin_k sin(k ω x)), ω = 2π / P.
 struct FourierSeries {
@@ -20,6 +27,11 @@ struct FourierSeries {
   [[nodiscard]] double value(double x) const;
   [[nodiscard]] double derivative(double x) const;         ///< ds/dx
   [[nodiscard]] double second_derivative(double x) const;  ///< d²s/dx²
+  /// s, ds/dx and d²s/dx² in one pass over the harmonics. All four evaluators take one
+  /// sin/cos of ωx and get cos(kωx), sin(kωx) by the angle-addition recurrence
+  /// cos((k+1)θ) = cos kθ cos θ − sin kθ sin θ, sin((k+1)θ) = sin kθ cos θ + cos kθ sin θ
+  /// (error growth ~k·ε: below 1e-14 relative for the 16 harmonics of the reference gait).
+  [[nodiscard]] FourierSample evaluate(double x) const;
   /// \throws std::invalid_argument when the period is not positive or the coefficient vectors
   ///   differ in length ("expected n, got m").
   void validate() const;
@@ -27,6 +39,16 @@ struct FourierSeries {
   /// column design matrix). \throws std::invalid_argument for mismatched sizes or fewer samples
   /// than unknowns.
   static FourierSeries fit(double period, int harmonics, const Vector& x, const Vector& s);
+};
+
+/// q2*, dq2*/dq1, d²q2*/dq1², q̇1* and dq̇1*/dq1 of a ReferenceGait at one q1
+/// (ReferenceGait::sample).
+struct ReferenceGaitSample {
+  double height = 0.0;            ///< q2*(q1) [m]
+  double height_slope = 0.0;      ///< dq2*/dq1
+  double height_curvature = 0.0;  ///< d²q2*/dq1² [1/m]
+  double speed = 0.0;             ///< q̇1*(q1) [m/s]
+  double speed_slope = 0.0;       ///< dq̇1*/dq1 [1/s]
 };
 
 /// Scalars of the passive gait a reference was built from (units SI).
@@ -74,6 +96,10 @@ class ReferenceGait {
   [[nodiscard]] const Vector& touchdown_state() const { return info_.touchdown_state; }
   /// The passive gait's mid-stance state (0, y, p1, 0, 0).
   [[nodiscard]] const Vector& midstance_state() const { return info_.midstance_state; }
+  /// All five reference quantities at q1 in one pass: the two series share the period D, so one
+  /// sin/cos of 2π q1 / D and one angle-addition recurrence serve both (the Proposition 1 and 2
+  /// controllers need all of them at every right-hand-side evaluation).
+  [[nodiscard]] ReferenceGaitSample sample(double q1) const;
   [[nodiscard]] const FourierSeries& height_series() const { return height_; }
   [[nodiscard]] const FourierSeries& speed_series() const { return speed_; }
   [[nodiscard]] const ReferenceGaitInfo& info() const { return info_; }
