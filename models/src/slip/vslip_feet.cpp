@@ -133,11 +133,19 @@ VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T
 double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
 
 /// The reference quantities the controllers need at q1: from the ReferenceGait in one pass
-/// (ReferenceGait::sample, one sin/cos for both series) when the reference has one, else from the
-/// HipReference's functions (the speed terms only when `with_speed`).
+/// (ReferenceGait::sample, one sin/cos for both series, or FourierSeries::evaluate of the height
+/// series alone) when the reference has one, else from the HipReference's functions; the speed
+/// terms only when `with_speed` (they stay 0 otherwise).
 ReferenceGaitSample reference_at(const HipReference& ref, double q1, bool with_speed) {
-  if (ref.gait) return ref.gait->sample(q1);
   ReferenceGaitSample r;
+  if (ref.gait) {
+    if (with_speed) return ref.gait->sample(q1);
+    const FourierSample h = ref.gait->height_series().evaluate(q1);  // the speed series is not needed
+    r.height = h.value;
+    r.height_slope = h.derivative;
+    r.height_curvature = h.second_derivative;
+    return r;
+  }
   r.height = ref.height(q1);
   r.height_slope = ref.height_slope(q1);
   r.height_curvature = ref.height_curvature(q1);

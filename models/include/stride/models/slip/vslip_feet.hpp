@@ -114,6 +114,9 @@ Eigen::Vector2d own_double_support_control(const VslipFeetParams& params, const 
 
 /// ẋ of the closed-loop double-support state (first 6 entries) and, when `dx` is longer, the
 /// audit rates (|⟨u|y⟩|, ⟨u|y⟩, 0, 0, 0). `x` and `dx` have the same size (6 or 11).
+/// Speed: the input is the law of own_double_support_control (equal to vslip_control() to
+/// rounding) on drift terms computed once, with the reference from ReferenceGait::sample (one
+/// pass) when `reference.gait` is set; no heap allocation.
 void double_support_rhs(const VslipFeetParams& params, const HipReference& reference, bool band,
                         const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx);
 
@@ -147,7 +150,11 @@ Eigen::Vector2d feet_foot_velocity(const VslipFeetParams& params, const Eigen::R
 Eigen::Vector2d feet_single_support_control(const VslipFeetParams& params, const HipReference& reference,
                                             const Eigen::Ref<const Eigen::VectorXd>& x);
 /// ẋ of the closed-loop single-support state (eq. (13) with eq. (14), σ̇ = 1, ċ = q̇3_lo = 0)
-/// plus the audit rates when x has 14 entries.
+/// plus the audit rates when x has 14 entries. Evaluated in fixed-size storage, with J∇H and B
+/// multiplied out (J's lower-right block S⁻ᵀ(Dᵀ − D)S⁻¹ vanishes identically) and the terms the
+/// flow and the controller share computed once; the reference in one pass
+/// (FourierSeries::evaluate) when `reference.gait` is set. Equal to J∇H + [0; B] u of the matrix
+/// functions above to rounding.
 void feet_single_support_rhs(const VslipFeetParams& params, const HipReference& reference,
                              const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx);
 /// Touchdown momentum map (Sec. IV-B): single-support x⁻ → double-support x⁺ (audit entries
