@@ -284,11 +284,7 @@ StudyOutput run_hzd_study(const StudyContext& ctx, const models::ParameterSet& o
     f << "\n";
   }
   const std::string figure = base + ".png";
-  std::error_code ec;
-  std::filesystem::remove(ctx.out_dir / figure, ec);
-  const std::string figure_note =
-      run_python_script(ctx.python, ctx.scripts_dir / "plot_hzd.py",
-                        {(ctx.out_dir / (base + ".json")).string(), (ctx.out_dir / figure).string()});
+  const std::string figure_note = render_study_figure(ctx, "plot_hzd.py", base);
 
   // Claims.
   const std::string gains =

@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "error.hpp"
+#include "python_script.hpp"
 
 namespace stride::cli {
 
@@ -26,6 +27,15 @@ std::string known_studies() {
   std::string known;
   for (const StudyInfo& s : study_registry()) known += (known.empty() ? "" : ", ") + s.name;
   return known;
+}
+
+std::string render_study_figure(const StudyContext& context, std::string_view script,
+                                const std::string& base) {
+  const std::filesystem::path png = context.out_dir / (base + ".png");
+  std::error_code ec;
+  std::filesystem::remove(png, ec);
+  return run_python_script(context.python, context.scripts_dir / script,
+                           {(context.out_dir / (base + ".json")).string(), png.string()});
 }
 
 StudyOutput run_study(const StudyContext& context) {

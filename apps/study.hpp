@@ -50,6 +50,11 @@ const StudyInfo* find_study(std::string_view name);
 /// The known study names, comma separated.
 std::string known_studies();
 
+/// Renders a study's figure: removes an old `<base>.png` in the report directory, then runs
+/// scripts/<script> <base>.json <base>.png. Returns "" on success, else why it was skipped.
+std::string render_study_figure(const StudyContext& context, std::string_view script,
+                                const std::string& base);
+
 /// Runs the scenario's study (it must have one). Never throws for a failing computation: the
 /// exception's message becomes `StudyOutput::error` and a section saying so.
 StudyOutput run_study(const StudyContext& context);

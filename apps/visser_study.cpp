@@ -345,11 +345,7 @@ StudyOutput run_vslip_section(const StudyContext& ctx, const models::ParameterSe
     f << "\n";
   }
   const std::string figure = base + ".png";
-  std::error_code ec;
-  std::filesystem::remove(ctx.out_dir / figure, ec);
-  const std::string figure_note =
-      run_python_script(ctx.python, ctx.scripts_dir / "plot_visser.py",
-                        {(ctx.out_dir / (base + ".json")).string(), (ctx.out_dir / figure).string()});
+  const std::string figure_note = render_study_figure(ctx, "plot_visser.py", base);
 
   // Claims.
   const std::string fit = std::to_string(harmonics) + "-harmonic Fourier reference";
@@ -823,11 +819,7 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
     f << "\n";
   }
   const std::string figure = base + ".png";
-  std::error_code ec;
-  std::filesystem::remove(ctx.out_dir / figure, ec);
-  const std::string figure_note =
-      run_python_script(ctx.python, ctx.scripts_dir / "plot_visser.py",
-                        {(ctx.out_dir / (base + ".json")).string(), (ctx.out_dir / figure).string()});
+  const std::string figure_note = render_study_figure(ctx, "plot_visser.py", base);
 
   // Claims.
   const double paper_speed = m.key == "feet" ? 1.01 : 0.64;
