@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "peer_main.hpp"
 #include "stride/analysis/poincare.hpp"
 #include "stride/models/slip/vslip_feet.hpp"
 
@@ -300,18 +301,4 @@ int export_peer(const char* path, int repeats) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--export-peer") == 0 && i + 1 < argc) {
-      int repeats = 200;
-      if (i + 3 < argc && std::strcmp(argv[i + 2], "--repeats") == 0)
-        repeats = std::max(1, std::atoi(argv[i + 3]));
-      return export_peer(argv[i + 1], repeats);
-    }
-  }
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return stride::bench::peer_main(argc, argv, export_peer); }
