@@ -15,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "error.hpp"
@@ -392,6 +393,18 @@ StudyInfo hzd_study_info() {
   info.defaults = {{"basin_points", 81}, {"basin_lower", 1.5},      {"basin_upper", 0.45},
                    {"basin_steps", 60},  {"basin_tolerance", 1e-4}, {"basin_rtol", 1e-8},
                    {"orbit_rtol", 1e-11}};
+  info.validate = [](const models::ParameterSet& o) {
+    const double points = o.at("basin_points"), steps = o.at("basin_steps");
+    if (points != std::round(points) || points < 3 || points > 100001)
+      throw std::invalid_argument("basin_points must be an integer in [3, 100001]");
+    if (steps != std::round(steps) || steps < 1 || steps > 100000)
+      throw std::invalid_argument("basin_steps must be an integer in [1, 100000]");
+    if (!(o.at("basin_lower") > o.at("basin_upper") && o.at("basin_upper") > 0.0))
+      throw std::invalid_argument("basin_lower > basin_upper > 0 required (factors of L1* < 0)");
+    for (const char* k : {"basin_tolerance", "basin_rtol", "orbit_rtol"})
+      if (!(o.at(k) > 0.0 && o.at(k) < 1.0))
+        throw std::invalid_argument(std::string(k) + " must lie in (0, 1)");
+  };
   info.run = run_hzd_study;
   return info;
 }

@@ -741,6 +741,13 @@ Scenario load_scenario(const std::filesystem::path& path) {
       }
       study.options[k] = *study_table.number(k);
     }
+    if (info_study->validate) {
+      try {
+        info_study->validate(study.options);
+      } catch (const std::invalid_argument& e) {
+        diag.fail(study.line, std::string("[study] ") + e.what());
+      }
+    }
     s.study = std::move(study);
   }
   return s;

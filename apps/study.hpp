@@ -39,6 +39,9 @@ struct StudyInfo {
   std::string models;                                   ///< which models it applies to, for messages
   std::function<bool(std::string_view model)> accepts;  ///< true for the models it applies to
   models::ParameterSet defaults;                        ///< every option with its default
+  /// Checks option values when the scenario is loaded (may be empty); throws
+  /// std::invalid_argument with a message naming the option.
+  std::function<void(const models::ParameterSet& options)> validate;
   /// Runs the study; exceptions are caught by `run_study` and reported as the study's error.
   std::function<StudyOutput(const StudyContext& context, const models::ParameterSet& options)> run;
 };

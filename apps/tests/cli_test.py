@@ -216,6 +216,21 @@ def check_errors(o):
         check(os.path.isfile(path), f"fixture {path} missing")
         expect_input_error(o, ["simulate", path, "--out", out], [path + ":"] + needles, name)
     check(not os.path.exists(out), "no output directory is created for an invalid scenario")
+    # [study] misuse: unknown study, unknown option, invalid option value, study for another model.
+    with open(os.path.join(o.source, "scenarios", "hzd_bauer.toml")) as f:
+        hzd = f.read()
+    study_cases = {
+        "study_unknown.toml": (hzd.replace('name = "hzd"\n', 'name = "nope"\n'), ["unknown study 'nope'"]),
+        "study_option.toml": (hzd + "basin_pointz = 3\n", ["unknown key 'basin_pointz' in [study]"]),
+        "study_value.toml": (hzd + "basin_points = 1\n", ["basin_points must be an integer"]),
+        "study_model.toml": ('[scenario]\nmodel = "classic.rimless_wheel"\nt_end = 1.0\n[study]\nname = "hzd"\n',
+                             ["does not apply to model"]),
+    }
+    for name, (text, needles) in study_cases.items():
+        path = os.path.join(o.work, name)
+        with open(path, "w") as f:
+            f.write(text)
+        expect_input_error(o, ["simulate", path, "--out", out], [path + ":"] + needles, name)
     # A malformed scenario in a report directory: the others still run, exit 2.
     scen = fresh_dir(os.path.join(o.work, "scenarios"))
     shutil.copy(os.path.join(o.source, "scenarios", "bouncing_ball.toml"), scen)
