@@ -217,6 +217,41 @@ TEST_P(HzdRobots, UpperBasinBoundSeparatesFallingBackFromWalking) {
   EXPECT_EQ(falls.failure, analysis::ReturnFailure::kFell);
 }
 
+// L1^min (Bauer2016 eqs. (64)-(65)) is the contact boundary: just inside it the friction and
+// unilateral conditions hold on every sample of the next step, just outside the friction cone is
+// left (for these gaits at the start of the step, right after the impact).
+TEST_P(HzdRobots, LowerBasinBoundIsTheContactBoundary) {
+  auto biped = make_biped(GetParam());
+  const FiveLinkWalker walker(biped, make_test_gait(*biped, TestGaitSpec{}));
+  const control::ZeroDynamicsPotential v0 = walker.potential();
+  const double l1_star = *control::analyze_hzd_closed_form(walker.delta0(), v0).l1_star;
+  const auto l1_min = walker.l1_min(l1_star, v0, 5.0 * l1_star, 1e-9);
+  ASSERT_TRUE(l1_min.has_value());
+  EXPECT_LT(*l1_min, l1_star);
+  auto worst_margin = [&](double l1_minus) {
+    double worst = 1e300;
+    for (Eigen::Index i = 0; i < v0.theta.size(); ++i) {
+      const auto l1 = walker.l1_along_step(l1_minus, v0.v0(i));
+      const Eigen::Vector2d f = walker.stance_force(walker.surface_state(v0.theta(i), *l1));
+      worst =
+          std::min({worst, f.y(), walker.options().limits.friction_coefficient * f.y() - std::abs(f.x())});
+    }
+    return worst;
+  };
+  const double eps = 1e-4 * std::abs(*l1_min);
+  EXPECT_GE(worst_margin(*l1_min + eps), 0.0);
+  EXPECT_LT(worst_margin(*l1_min - eps), 0.0);
+  // A friction coefficient below the orbit's own |F1x|/F1y leaves no basin at all.
+  WalkerOptions slippery;
+  slippery.limits.friction_coefficient = 0.05;
+  const FiveLinkWalker ice(biped, make_test_gait(*biped, TestGaitSpec{}), slippery);
+  EXPECT_FALSE(ice.l1_min(l1_star, v0, 5.0 * l1_star).has_value());
+  const GaitChecks checks = check_gait(ice);
+  EXPECT_FALSE(checks.feasible());
+  EXPECT_NE(std::find(checks.violations.begin(), checks.violations.end(), "stance_friction"),
+            checks.violations.end());
+}
+
 INSTANTIATE_TEST_SUITE_P(BauerAndRabbit, HzdRobots, ::testing::Values(false, true),
                          [](const auto& info) { return info.param ? "rabbit" : "bauer"; });
 
