@@ -24,8 +24,13 @@ report: build
 test: build
 	ctest --test-dir $(BUILD) -j$(JOBS) --output-on-failure
 
+# Google Benchmarks, then the peer comparisons (Stride against scipy implementations of the
+# same closed loops, each ratio measured in one run): bench/results/*.txt.
 bench: build
 	./bench/run_benchmarks.sh
+	./bench/run_basin_benchmarks.sh
+	./bench/peers/run_walker_peer.sh
+	./bench/peers/run_vslip_feet_peer.sh
 
 clean:
 	rm -rf $(BUILD) $(REPORT_DIR)
