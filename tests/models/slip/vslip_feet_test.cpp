@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "stride/analysis/periodic_orbit.hpp"
+#include "swing_test_support.hpp"
 
 namespace stride::models::slip {
 namespace {
@@ -276,30 +277,9 @@ TEST(SlipFeet, ErrorsConvergeFromAPerturbedStart) {
   Eigen::VectorXd x0 = start_state();
   x0[1] += 0.01;
   x0.segment<3>(3) *= 0.9;
-  const hybrid::HybridSystem sys = make_vslip_feet(p, ref);
-  hybrid::Simulator sim(sys);
-  const hybrid::SimulationResult r = sim.run("single_support", 0.0, x0, 14.0);
-  std::vector<Eigen::VectorXd> lift;
-  for (const auto& e : r.trajectory.events)
-    if (e.guard_name == "lift_off") lift.push_back(e.state_before);
-  ASSERT_GE(lift.size(), 12u) << r.status.message;
-  const double first = (lift[1] - lift[0]).head(4).norm();
-  const double last = (lift.back() - lift[lift.size() - 2]).head(4).norm();
-  EXPECT_LT(last, 1e-3 * first);
-  const Eigen::Vector3d e_start = feet_errors(p, ref, "single_support", x0);
-  const Eigen::Vector3d e_end = feet_errors(p, ref, "double_support_band", lift.back());
-  // Same gait as the unperturbed start: the lift-off states (in the shifted frame) coincide.
-  const hybrid::SimulationResult r0 = sim.run("single_support", 0.0, start_state(), 14.0);
-  Eigen::VectorXd nominal;
-  for (const auto& e : r0.trajectory.events)
-    if (e.guard_name == "lift_off") nominal = e.state_before;
-  ASSERT_EQ(nominal.size(), lift.back().size());
-  EXPECT_LT((lift.back() - nominal).head(4).cwiseAbs().maxCoeff(), 1e-6);
-  const auto e_nominal = feet_errors(p, ref, "double_support_band", nominal);
-  EXPECT_NEAR(e_end[0], e_nominal[0], 1e-6);
-  EXPECT_NEAR(e_end[1], e_nominal[1], 1e-6);
-  std::printf("feet: |h1| %.2e -> %.2e, h2 at lift-off %.3e m/s, step change %.2e -> %.2e\n",
-              std::abs(e_start[0]), std::abs(e_end[0]), e_end[1], first, last);
+  testing::expect_settles_on_the_nominal_gait(
+      make_vslip_feet(p, ref), x0, start_state(),
+      [&](const char* mode, const Eigen::VectorXd& x) { return feet_errors(p, ref, mode, x); }, "feet");
 }
 
 // The closed-loop gait as a fixed point of the lift-off-to-lift-off Poincaré map; its monodromy
