@@ -2,6 +2,7 @@
 // Shared checks of the swing-leg models' tests (vslip_feet_test.cpp, vslip_knees_test.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -45,6 +46,41 @@ void expect_settles_on_the_nominal_gait(const hybrid::HybridSystem& sys, const E
   EXPECT_NEAR(e_end[1], e_nominal[1], 1e-6);
   std::printf("%s: |h1| %.2e -> %.2e, h2 at lift-off %.3e m/s, step change %.2e -> %.2e\n", label,
               std::abs(e_start[0]), std::abs(e_end[0]), e_end[1], first, last);
+}
+
+/// The guard gradients and reset Jacobians (used by the saltation matrices) against central
+/// differences of the guard and reset functions at every event of a 2.5 s run from `x0` in
+/// single support; at least 4 events are checked.
+inline void expect_event_derivatives_match_differences(const hybrid::HybridSystem& sys,
+                                                       const Eigen::VectorXd& x0) {
+  hybrid::Simulator sim(sys);
+  const hybrid::SimulationResult r = sim.run("single_support", 0.0, x0, 2.5);
+  int checked = 0;
+  for (const auto& e : r.trajectory.events) {
+    const hybrid::Guard& g = sys.mode(e.mode_before).guards[static_cast<size_t>(e.guard)];
+    const Eigen::VectorXd& x = e.state_before;
+    const Eigen::Index n = x.size();
+    Eigen::VectorXd grad = Eigen::VectorXd::Zero(n);
+    g.gradient(e.time, x, grad);
+    const double h = 1e-6;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      EXPECT_NEAR(grad[i], (g.function(e.time, xp) - g.function(e.time, xm)) / (2 * h), 1e-6)
+          << g.name << " entry " << i;
+      if (g.reset) {
+        const Eigen::Index m = g.reset(e.time, x).size();
+        Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, n);
+        g.reset_jacobian(e.time, x, jac);
+        const Eigen::VectorXd col = (g.reset(e.time, xp) - g.reset(e.time, xm)) / (2 * h);
+        EXPECT_LT((jac.col(i) - col).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, col.cwiseAbs().maxCoeff()))
+            << g.name << " column " << i;
+      }
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
 }
 
 }  // namespace stride::models::slip::testing

@@ -249,38 +249,10 @@ TEST(SlipKnees, CvodeAndOdeintAgreeOnOneStep) {
 // differences of the guard and reset functions, at the states of a walked step (audited system:
 // the maps' energy bookkeeping is differentiated too).
 TEST(SlipKnees, GuardGradientsAndResetJacobiansMatchFiniteDifferences) {
-  const hybrid::HybridSystem sys = make_vslip_knees(params(), paper_reference(), {.audit = true});
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(kKneesSingleSupportDim + kAuditStates);
   x0.head(kKneesSingleSupportDim) = start_state();
-  hybrid::Simulator sim(sys);
-  const hybrid::SimulationResult r = sim.run("single_support", 0.0, x0, 2.5);
-  int checked = 0;
-  for (const auto& e : r.trajectory.events) {
-    const hybrid::Guard& g = sys.mode(e.mode_before).guards[static_cast<size_t>(e.guard)];
-    const Eigen::VectorXd& x = e.state_before;
-    const Eigen::Index n = x.size();
-    Eigen::VectorXd grad(n);
-    grad.setZero();
-    g.gradient(e.time, x, grad);
-    const double h = 1e-6;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[i] += h;
-      xm[i] -= h;
-      EXPECT_NEAR(grad[i], (g.function(e.time, xp) - g.function(e.time, xm)) / (2 * h), 1e-6)
-          << g.name << " entry " << i;
-      if (g.reset) {
-        const Eigen::Index m = g.reset(e.time, x).size();
-        Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, n);
-        g.reset_jacobian(e.time, x, jac);
-        const Eigen::VectorXd col = (g.reset(e.time, xp) - g.reset(e.time, xm)) / (2 * h);
-        EXPECT_LT((jac.col(i) - col).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, col.cwiseAbs().maxCoeff()))
-            << g.name << " column " << i;
-      }
-    }
-    ++checked;
-  }
-  EXPECT_GE(checked, 4);
+  testing::expect_event_derivatives_match_differences(
+      make_vslip_knees(params(), paper_reference(), {.audit = true}), x0);
 }
 
 // Limit check: with a light foot (m_f = 0.1 kg instead of 2.5 kg) the model approaches the V-SLIP
