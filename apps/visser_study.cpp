@@ -596,6 +596,8 @@ struct SwingModel {
   std::function<Eigen::Vector2d(std::string_view mode, const Vector& x)> stiffness_of;  // k1, k2 (NaN)
   std::function<double(std::string_view mode, const Vector& x)> energy;
   std::function<Vector(const Vector& double_support)> lift_off;  // the lift-off map (no audit)
+  // Walk over a single step of height dz from reference_start (issue 4): steps, tolerance.
+  std::function<slip::SwingStepResponse(double dz, int steps, double tolerance)> step_response;
 };
 
 bool is_single(std::string_view mode) { return mode.rfind("single_support", 0) == 0; }
@@ -619,6 +621,9 @@ SwingModel feet_model(const models::ParameterSet& parameters) {
   m.stiffness = p.stiffness;
   m.hip_mass = p.hip_mass;
   m.walk = [p, ref](const Vector& x0, int steps) { return slip::walk_vslip_feet(p, ref, x0, steps); };
+  m.step_response = [p, ref, x0 = m.reference_start](double dz, int steps, double tolerance) {
+    return slip::vslip_feet_step_response(p, ref, x0, dz, steps, 3.5, tolerance);
+  };
   m.errors = [p, ref](std::string_view mode, const Vector& x) {
     return Vector(slip::feet_errors(p, ref, mode, x));
   };
@@ -653,6 +658,9 @@ SwingModel knees_model(const models::ParameterSet& parameters) {
   m.stiffness = p.base.stiffness;
   m.hip_mass = p.base.hip_mass;
   m.walk = [p, ref](const Vector& x0, int steps) { return slip::walk_vslip_knees(p, ref, x0, steps); };
+  m.step_response = [p, ref, x0 = m.reference_start](double dz, int steps, double tolerance) {
+    return slip::vslip_knees_step_response(p, ref, x0, dz, steps, 3.5, tolerance);
+  };
   m.errors = [p, ref](std::string_view mode, const Vector& x) {
     return Vector(slip::knees_errors(p, ref, mode, x));
   };
@@ -872,8 +880,7 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
      << format_rounded(m.reference.single_support_time, 6)
      << " s (the passive gait's single-support time), the horizontal coordinates shifted by −D = "
      << format_rounded(-m.reference.step_length, 6)
-     << " m at every lift-off (exact: the reference is periodic), total mass m_h + 2 m_f in eq. (20). The "
-        "swing-leg models walk on flat ground only, so there is no rough-terrain test for them.\n\n";
+     << " m at every lift-off (exact: the reference is periodic), total mass m_h + 2 m_f in eq. (20).\n\n";
   md << "| quantity | on the closed-loop orbit | from the reference's lift-off | this scenario's start |\n"
         "|---|---|---|---|\n";
   auto walk_cell = [](const slip::WalkResult& w, double slip::WalkResult::*field, int digits) {
@@ -897,6 +904,30 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
              ? "**yes**"
              : "**no**")
      << ".\n\n";
+  {
+    // Rough terrain (issue 4): single steps of ±1, ±2, ±5 cm between two footholds.
+    const int terrain_steps = count_option(options, "terrain_steps", 4, 1000);
+    const double tol = option(options, "swing_terrain_tolerance");
+    md << "Rough terrain: a single step in the ground 3.5 step lengths ahead of the stance foot (between two "
+          "footholds), "
+       << terrain_steps
+       << " steps from the reference's lift-off, compared lift-off by lift-off with the same walk on flat "
+          "ground; the deviation is max(|Δq1|, |Δ(q2 − z(c_r))|, |Δq̇1|, |Δq̇2|, |Δc_r|, |Δc_f|) of the "
+          "double-support state at lift-off (horizontal coordinates modulo the step length), and the gait "
+          "has recovered when it falls below "
+       << format_rounded(tol, 3) << " again:\n\n";
+    md << "| step height [cm] | survived? | disturbed step | steps to recover | max deviation [m, m/s] | "
+          "failure |\n|---|---|---|---|---|---|\n";
+    for (const double dz : {0.01, -0.01, 0.02, -0.02, 0.05, -0.05}) {
+      const slip::SwingStepResponse tr = m.step_response(dz, terrain_steps, tol);
+      md << "| " << format_rounded(100 * dz, 3) << " | " << (tr.survived ? "yes" : "**no**") << " | "
+         << tr.disturbed_step << " | "
+         << (tr.steps_to_recover >= 0 ? std::to_string(tr.steps_to_recover) : "never") << " | "
+         << format_rounded(tr.max_deviation, 4) << " | "
+         << (tr.survived ? std::string("—") : one_line(tr.failure)) << " |\n";
+    }
+    md << "\n";
+  }
   md << "The forward-speed error h2 = q̇1*(q1) − q̇1 is not controlled in single support (" << m.proposition
      << " steers h1 and the swing leg only): over the second half of this scenario's run max |h2| = "
      << format_rounded(max_h2_late, 4)
@@ -976,6 +1007,7 @@ StudyInfo visser_study_info() {
                    {"passive_steps", 20},
                    {"terrain_steps", 12},
                    {"terrain_tolerance", 1e-5},
+                   {"swing_terrain_tolerance", 1e-4},
                    {"basin_resolution", 11},
                    {"basin_height_lo", 0.888},
                    {"basin_height_hi", 0.999},

@@ -31,17 +31,18 @@ void check_size(const char* what, Eigen::Index got, Eigen::Index a, Eigen::Index
 // ---- templated pieces (double and AutoDiff) used by energies, guards and resets
 
 template <class T>
-T ds_energy_t(const VslipFeetParams& p, const VectorT<T>& x) {
-  return detail::double_support_energy_t(p, x);
+T ds_energy_t(const VslipFeetParams& p, const VectorT<T>& x, const GroundProfile& g = {}) {
+  return detail::double_support_energy_t(p, x, g);
 }
 
 template <class T>
-T feet_energy_t(const VslipFeetParams& p, const VectorT<T>& x) {
+T feet_energy_t(const VslipFeetParams& p, const VectorT<T>& x, const GroundProfile& g = {}) {
   using std::sin;
   using std::sqrt;
   const double m = p.swing_body_mass();
   const double jc = p.com_inertia();
-  const T l1 = sqrt((x[0] - x[6]) * (x[0] - x[6]) + x[1] * x[1]);
+  const T ry = x[1] - detail::ground_height(g, detail::scalar_value(x[6]));
+  const T l1 = sqrt((x[0] - x[6]) * (x[0] - x[6]) + ry * ry);
   const T e1 = p.rest_length - l1;
   return (x[3] * x[3] + x[4] * x[4]) / (2.0 * m) + x[5] * x[5] / (2.0 * jc) +
          m * p.gravity * (x[1] - p.com_offset() * sin(x[2])) + 0.5 * p.stiffness * e1 * e1;
@@ -63,7 +64,7 @@ void feet_qdot_t(const VslipFeetParams& p, const VectorT<T>& x, T& qd1, T& qd2, 
 }
 
 template <class T>
-VectorT<T> touchdown_map_t(const VslipFeetParams& p, const VectorT<T>& x) {
+VectorT<T> touchdown_map_t(const VslipFeetParams& p, const VectorT<T>& x, const GroundProfile& g = {}) {
   using std::cos;
   T qd1, qd2, qd3;
   feet_qdot_t(p, x, qd1, qd2, qd3);
@@ -79,7 +80,7 @@ VectorT<T> touchdown_map_t(const VslipFeetParams& p, const VectorT<T>& x) {
     const int a = kFeetSingleSupportDim;
     const int b = kDoubleSupportDim;
     const VectorT<T> ys = y.head(kDoubleSupportDim);
-    const T loss = feet_energy_t(p, VectorT<T>(x.head(kFeetSingleSupportDim))) - ds_energy_t(p, ys);
+    const T loss = feet_energy_t(p, VectorT<T>(x.head(kFeetSingleSupportDim)), g) - ds_energy_t(p, ys, g);
     y[b + 0] = x[a + 0];
     y[b + 1] = x[a + 1];
     y[b + 2] = x[a + 2] + loss;
@@ -90,7 +91,8 @@ VectorT<T> touchdown_map_t(const VslipFeetParams& p, const VectorT<T>& x) {
 }
 
 template <class T>
-VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T>& x) {
+VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T>& x,
+                          const GroundProfile& g = {}) {
   using std::atan2;
   using std::cos;
   using std::sin;
@@ -100,7 +102,7 @@ VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T
   const T qd1 = x[2] / p.hip_mass;
   const T qd2 = x[3] / p.hip_mass;
   const T dx = x[0] - x[4];
-  const T q2 = x[1];
+  const T q2 = x[1] - detail::ground_height(g, detail::scalar_value(x[4]));  // above the rear foot
   const T q3 = atan2(q2, dx);
   const T s3 = sin(q3);
   const T c3 = cos(q3);
@@ -120,7 +122,7 @@ VectorT<T> lift_off_map_t(const VslipFeetParams& p, double step, const VectorT<T
     const int a = kDoubleSupportDim;
     const int b = kFeetSingleSupportDim;
     const VectorT<T> ys = y.head(kFeetSingleSupportDim);
-    const T gain = feet_energy_t(p, ys) - ds_energy_t(p, VectorT<T>(x.head(kDoubleSupportDim)));
+    const T gain = feet_energy_t(p, ys, g) - ds_energy_t(p, VectorT<T>(x.head(kDoubleSupportDim)), g);
     y[b + 0] = x[a + 0];
     y[b + 1] = x[a + 1];
     y[b + 2] = x[a + 2];
@@ -175,9 +177,9 @@ double VslipFeetParams::com_inertia() const {
 
 // ---------------------------------------------------------------- double support
 
-double double_support_energy(const VslipFeetParams& params, const VecIn& x) {
+double double_support_energy(const VslipFeetParams& params, const VecIn& x, const GroundProfile& ground) {
   check_size("double_support_energy", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-  return ds_energy_t<double>(params, Vec(x.head(kDoubleSupportDim)));
+  return ds_energy_t<double>(params, Vec(x.head(kDoubleSupportDim)), ground);
 }
 
 namespace {
@@ -188,13 +190,13 @@ struct DsTerms {
   Eigen::Matrix2d b;  // columns: ∂φ_r/∂q, ∂φ_f/∂q
 };
 
-DsTerms ds_terms(const VslipFeetParams& p, const VecIn& x) {
+DsTerms ds_terms(const VslipFeetParams& p, const VecIn& x, const GroundProfile& g) {
   DsTerms t;
   const double l0 = p.rest_length;
   t.qd << x[2] / p.hip_mass, x[3] / p.hip_mass;
   Eigen::Vector2d dv(0.0, p.hip_mass * p.gravity);
   for (int i = 0; i < 2; ++i) {
-    const Eigen::Vector2d r(x[0] - x[4 + i], x[1]);
+    const Eigen::Vector2d r(x[0] - x[4 + i], x[1] - detail::ground_height(g, x[4 + i]));
     const double l = r.norm();
     dv += p.stiffness * (l - l0) * r / l;  // ∂(½k0(L0 − L)²)/∂q
     t.b.col(i) = (l0 - l) * r / l;         // ∂φ/∂q, φ = −½(L0 − L)²
@@ -205,22 +207,22 @@ DsTerms ds_terms(const VslipFeetParams& p, const VecIn& x) {
 }  // namespace
 
 Eigen::Vector2d double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
-                                       bool band) {
+                                       bool band, const GroundProfile& ground) {
   check_size("double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
   if (ref.gait) {
     const VslipPhase phase = band ? VslipPhase::kDoubleTouchdown : VslipPhase::kDouble;
-    return vslip_control(p, *ref.gait, phase, x.head(kDoubleSupportDim)).u;
+    return vslip_control(p, *ref.gait, phase, x.head(kDoubleSupportDim), ground).u;
   }
-  return own_double_support_control(p, ref, x, band);
+  return own_double_support_control(p, ref, x, band, ground);
 }
 
 namespace {
 /// Proposition 1, eqs. (9) (band) and (10), from the drift terms and the reference sample.
 Eigen::Vector2d ds_control(const VslipFeetParams& p, const ReferenceGaitSample& r, const DsTerms& t,
-                           const VecIn& x, bool band) {
+                           const VecIn& x, bool band, const GroundProfile& ground) {
   const Eigen::Matrix2d g = t.b / p.hip_mass;
   const double s = r.height_slope;
-  const double h1 = r.height - x[1];
+  const double h1 = r.height + detail::ground_height(ground, x[4]) - x[1];  // above the rear foot
   const double lf_h1 = s * t.qd[0] - t.qd[1];
   const double lf2_h1 = r.height_curvature * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
   const Eigen::RowVector2d a1 = s * g.row(0) - g.row(1);
@@ -243,19 +245,19 @@ Eigen::Vector2d ds_control(const VslipFeetParams& p, const ReferenceGaitSample& 
 }  // namespace
 
 Eigen::Vector2d own_double_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
-                                           bool band) {
+                                           bool band, const GroundProfile& ground) {
   check_size("own_double_support_control", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-  return ds_control(p, reference_at(ref, x[0], !band), ds_terms(p, x), x, band);
+  return ds_control(p, reference_at(ref, x[0], !band), ds_terms(p, x, ground), x, band, ground);
 }
 
 void double_support_rhs(const VslipFeetParams& p, const HipReference& ref, bool band, const VecIn& x,
-                        Eigen::Ref<Eigen::VectorXd> dx) {
+                        Eigen::Ref<Eigen::VectorXd> dx, const GroundProfile& ground) {
   check_size("double_support_rhs", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-  const DsTerms t = ds_terms(p, x);
+  const DsTerms t = ds_terms(p, x, ground);
   // The Proposition 1 law of own_double_support_control (equal to vslip_control() to rounding,
   // test DoubleSupportControllerIsTheVslipOne) on the drift terms computed once, with the
   // reference in one pass.
-  const Eigen::Vector2d u = ds_control(p, reference_at(ref, x[0], !band), t, x, band);
+  const Eigen::Vector2d u = ds_control(p, reference_at(ref, x[0], !band), t, x, band, ground);
   const Eigen::Vector2d force = p.hip_mass * t.a0 + t.b * u;  // ṗ = −∂H/∂q + B u (eq. (5))
   dx.setZero();
   dx[0] = t.qd[0];
@@ -303,9 +305,10 @@ Eigen::Matrix<double, 6, 6> feet_interconnection(const VslipFeetParams& p, const
   return j;
 }
 
-Eigen::Matrix<double, 6, 2> feet_input_matrix(const VslipFeetParams& p, const VecIn& x) {
+Eigen::Matrix<double, 6, 2> feet_input_matrix(const VslipFeetParams& p, const VecIn& x,
+                                              const GroundProfile& ground) {
   check_size("feet_input_matrix", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
-  const Eigen::Vector2d r(x[0] - x[6], x[1]);
+  const Eigen::Vector2d r(x[0] - x[6], x[1] - detail::ground_height(ground, x[6]));
   const double l = r.norm();
   Eigen::Matrix<double, 3, 2> bq = Eigen::Matrix<double, 3, 2>::Zero();
   bq.block<2, 1>(0, 0) = (p.rest_length - l) * r / l;
@@ -315,16 +318,17 @@ Eigen::Matrix<double, 6, 2> feet_input_matrix(const VslipFeetParams& p, const Ve
   return b;
 }
 
-double feet_single_support_energy(const VslipFeetParams& p, const VecIn& x) {
+double feet_single_support_energy(const VslipFeetParams& p, const VecIn& x, const GroundProfile& ground) {
   check_size("feet_single_support_energy", x.size(), kFeetSingleSupportDim,
              kFeetSingleSupportDim + kAuditStates);
-  return feet_energy_t<double>(p, Vec(x.head(kFeetSingleSupportDim)));
+  return feet_energy_t<double>(p, Vec(x.head(kFeetSingleSupportDim)), ground);
 }
 
-Eigen::Matrix<double, 6, 1> feet_energy_gradient(const VslipFeetParams& p, const VecIn& x) {
+Eigen::Matrix<double, 6, 1> feet_energy_gradient(const VslipFeetParams& p, const VecIn& x,
+                                                 const GroundProfile& ground) {
   check_size("feet_energy_gradient", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
   const double m = p.swing_body_mass();
-  const Eigen::Vector2d r(x[0] - x[6], x[1]);
+  const Eigen::Vector2d r(x[0] - x[6], x[1] - detail::ground_height(ground, x[6]));
   const double l = r.norm();
   Eigen::Matrix<double, 6, 1> g;
   g[0] = p.stiffness * (l - p.rest_length) * r[0] / l;
@@ -369,7 +373,7 @@ struct FeetTerms {
   Eigen::Matrix<double, 3, 2> g;
 };
 
-FeetTerms feet_terms(const VslipFeetParams& p, const VecIn& x) {
+FeetTerms feet_terms(const VslipFeetParams& p, const VecIn& x, const GroundProfile& ground) {
   FeetTerms t;
   const double m = p.swing_body_mass();
   const double d = p.com_offset();
@@ -378,7 +382,7 @@ FeetTerms feet_terms(const VslipFeetParams& p, const VecIn& x) {
   const double s3 = std::sin(x[2]), c3 = std::cos(x[2]);
   t.v << x[3] / m, x[4] / m, x[5] / jc;
   t.qd << t.v[0] - d * s3 * t.v[2], t.v[1] + d * c3 * t.v[2], t.v[2];
-  const double rx = x[0] - x[6], ry = x[1];
+  const double rx = x[0] - x[6], ry = x[1] - detail::ground_height(ground, x[6]);
   const double l = std::sqrt(rx * rx + ry * ry);
   // ∂H/∂q (feet_energy_gradient) and ṗ0 = −S⁻ᵀ ∂H/∂q.
   const double dv0 = p.stiffness * (l - l0) * rx / l;
@@ -401,10 +405,10 @@ FeetTerms feet_terms(const VslipFeetParams& p, const VecIn& x) {
 
 /// Proposition 2, eq. (14), with the stiffness clip of the file comment.
 Eigen::Vector2d feet_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
-                             const FeetTerms& t) {
+                             const FeetTerms& t, const GroundProfile& ground) {
   const ReferenceGaitSample r = reference_at(ref, x[0], false);
   const double s = r.height_slope;
-  const double h1 = r.height - x[1];
+  const double h1 = r.height + detail::ground_height(ground, x[6]) - x[1];  // above the stance foot
   const double lf_h1 = s * t.qd[0] - t.qd[1];
   const double lf2_h1 = r.height_curvature * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
   const MinimumJerk swing(x[8], std::numbers::pi - p.attack_angle, ref.single_support_time);
@@ -430,19 +434,19 @@ Eigen::Vector2d feet_control(const VslipFeetParams& p, const HipReference& ref, 
 }
 }  // namespace
 
-Eigen::Vector2d feet_single_support_control(const VslipFeetParams& p, const HipReference& ref,
-                                            const VecIn& x) {
+Eigen::Vector2d feet_single_support_control(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
+                                            const GroundProfile& ground) {
   check_size("feet_single_support_control", x.size(), kFeetSingleSupportDim,
              kFeetSingleSupportDim + kAuditStates);
-  return feet_control(p, ref, x, feet_terms(p, x));
+  return feet_control(p, ref, x, feet_terms(p, x, ground), ground);
 }
 
 void feet_single_support_rhs(const VslipFeetParams& p, const HipReference& ref, const VecIn& x,
-                             Eigen::Ref<Eigen::VectorXd> dx) {
+                             Eigen::Ref<Eigen::VectorXd> dx, const GroundProfile& ground) {
   check_size("feet_single_support_rhs", x.size(), kFeetSingleSupportDim,
              kFeetSingleSupportDim + kAuditStates);
-  const FeetTerms t = feet_terms(p, x);
-  const Eigen::Vector2d u = feet_control(p, ref, x, t);
+  const FeetTerms t = feet_terms(p, x, ground);
+  const Eigen::Vector2d u = feet_control(p, ref, x, t, ground);
   dx.setZero();
   dx.head<3>() = t.qd;                 // eq. (13): q̇ = S⁻¹ ∂H/∂p
   dx.segment<3>(3) = t.pd0 + t.b * u;  // ṗ = −S⁻ᵀ ∂H/∂q + B u
@@ -454,14 +458,15 @@ void feet_single_support_rhs(const VslipFeetParams& p, const HipReference& ref, 
   }
 }
 
-Eigen::VectorXd feet_touchdown_map(const VslipFeetParams& p, const VecIn& x) {
+Eigen::VectorXd feet_touchdown_map(const VslipFeetParams& p, const VecIn& x, const GroundProfile& ground) {
   check_size("feet_touchdown_map", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
-  return touchdown_map_t<double>(p, Vec(x));
+  return touchdown_map_t<double>(p, Vec(x), ground);
 }
 
-Eigen::VectorXd feet_lift_off_map(const VslipFeetParams& p, double step_length, const VecIn& x) {
+Eigen::VectorXd feet_lift_off_map(const VslipFeetParams& p, double step_length, const VecIn& x,
+                                  const GroundProfile& ground) {
   check_size("feet_lift_off_map", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-  return lift_off_map_t<double>(p, step_length, Vec(x));
+  return lift_off_map_t<double>(p, step_length, Vec(x), ground);
 }
 
 // ---------------------------------------------------------------- the hybrid system
@@ -482,43 +487,58 @@ hybrid::Guard make_guard(std::string name, hybrid::Crossing dir, std::string tar
 
 }  // namespace
 
+hybrid::Guard detail::rear_lift_off_guard(double l0, const GroundProfile& ground) {
+  return make_guard("lift_off", hybrid::Crossing::kRising, "single_support",
+                    [l0, ground](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                      using std::sqrt;
+                      using T = std::decay_t<decltype(x[0])>;
+                      const T y = x[1] - ground_height(ground, scalar_value(x[4]));
+                      return sqrt((x[0] - x[4]) * (x[0] - x[4]) + y * y) - l0;
+                    });
+}
+
 void detail::add_double_support_modes(std::vector<hybrid::Mode>& modes, const VslipFeetParams& p,
-                                      const HipReference& ref, int dim, hybrid::Guard lift_off) {
+                                      const HipReference& ref, int dim, hybrid::Guard lift_off,
+                                      const GroundProfile& ground) {
   const double l0 = p.rest_length;
   const double le = p.transition_margin;
   auto fall =
       make_guard("fall", hybrid::Crossing::kFalling, "",
                  [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> { return x[1] - 0.5 * l0; });
   fall.terminal = true;
-  auto max_length = [](const auto& x) {
+  auto max_length = [ground](const auto& x) {
     using std::sqrt;
     using T = std::decay_t<decltype(x[0])>;
-    const T lr = sqrt((x[0] - x[4]) * (x[0] - x[4]) + x[1] * x[1]);
-    const T lf = sqrt((x[0] - x[5]) * (x[0] - x[5]) + x[1] * x[1]);
+    const T yr = x[1] - ground_height(ground, scalar_value(x[4]));
+    const T yf = x[1] - ground_height(ground, scalar_value(x[5]));
+    const T lr = sqrt((x[0] - x[4]) * (x[0] - x[4]) + yr * yr);
+    const T lf = sqrt((x[0] - x[5]) * (x[0] - x[5]) + yf * yf);
     return lr > lf ? lr : lf;
   };
   hybrid::Mode band;
   band.name = "double_support_band";
   band.dimension = dim;
-  band.flow.rhs = [p, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
-    double_support_rhs(p, ref, true, x, dx);
+  band.flow.rhs = [p, ref, ground](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    double_support_rhs(p, ref, true, x, dx, ground);
   };
   auto deep = make_guard("deep", hybrid::Crossing::kRising, "double_support",
                          [l0, le, max_length](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
                            return (l0 - le) - max_length(x);
                          });
   auto front = make_guard("front_lift_off", hybrid::Crossing::kRising, "",
-                          [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                          [l0, ground](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
                             using std::sqrt;
-                            return sqrt((x[0] - x[5]) * (x[0] - x[5]) + x[1] * x[1]) - l0;
+                            using T = std::decay_t<decltype(x[0])>;
+                            const T yf = x[1] - ground_height(ground, scalar_value(x[5]));
+                            return sqrt((x[0] - x[5]) * (x[0] - x[5]) + yf * yf) - l0;
                           });
   front.terminal = true;
   band.guards = {std::move(lift_off), deep, front, fall};
   hybrid::Mode ds;
   ds.name = "double_support";
   ds.dimension = dim;
-  ds.flow.rhs = [p, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
-    double_support_rhs(p, ref, false, x, dx);
+  ds.flow.rhs = [p, ref, ground](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    double_support_rhs(p, ref, false, x, dx, ground);
   };
   auto to_band = make_guard("band", hybrid::Crossing::kRising, "double_support_band",
                             [l0, le, max_length](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
@@ -535,26 +555,36 @@ hybrid::HybridSystem make_vslip_feet(const VslipFeetParams& p, const HipReferenc
   ref.validate();
   const int extra = options.audit ? kAuditStates : 0;
   const double l0 = p.rest_length;
-  const double step = ref.step_length;
+  const GroundProfile ground = options.ground;
+  // On uneven ground the coordinates are absolute (no shift), so the profile is evaluated where
+  // the feet really are; the reference is periodic in q1, so the controller is the same.
+  const double step = ground ? 0.0 : ref.step_length;
 
   hybrid::Mode ss;
   ss.name = "single_support";
   ss.dimension = kFeetSingleSupportDim + extra;
-  ss.flow.rhs = [p, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
-    feet_single_support_rhs(p, ref, x, dx);
+  ss.flow.rhs = [p, ref, ground](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    feet_single_support_rhs(p, ref, x, dx, ground);
   };
   auto touchdown = make_guard("touchdown", hybrid::Crossing::kFalling, "double_support_band",
-                              [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                              [l0, ground](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                                using std::cos;
                                 using std::sin;
                                 using T = std::decay_t<decltype(x[0])>;
                                 const T a = x[2] > kHalfPi ? T(x[2]) : T(kHalfPi);
-                                return x[1] - l0 * sin(a);
+                                // The ground under the foot (q1 − L0 cos a); flat: exactly the old guard.
+                                const double z =
+                                    ground ? ground(detail::scalar_value(x[0] - l0 * cos(a))) : 0.0;
+                                return x[1] - l0 * sin(a) - z;
                               });
-  hybrid::set_autodiff_reset(touchdown, [p](auto, const auto& x) { return touchdown_map_t(p, x); });
+  hybrid::set_autodiff_reset(touchdown,
+                             [p, ground](auto, const auto& x) { return touchdown_map_t(p, x, ground); });
   auto flight = make_guard("flight", hybrid::Crossing::kRising, "",
-                           [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                           [l0, ground](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
                              using std::sqrt;
-                             return sqrt((x[0] - x[6]) * (x[0] - x[6]) + x[1] * x[1]) - l0;
+                             using T = std::decay_t<decltype(x[0])>;
+                             const T y = x[1] - detail::ground_height(ground, detail::scalar_value(x[6]));
+                             return sqrt((x[0] - x[6]) * (x[0] - x[6]) + y * y) - l0;
                            });
   flight.terminal = true;
   auto fall =
@@ -563,31 +593,30 @@ hybrid::HybridSystem make_vslip_feet(const VslipFeetParams& p, const HipReferenc
   fall.terminal = true;
   ss.guards = {touchdown, flight, fall};
 
-  auto lift_off = make_guard("lift_off", hybrid::Crossing::kRising, "single_support",
-                             [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
-                               using std::sqrt;
-                               return sqrt((x[0] - x[4]) * (x[0] - x[4]) + x[1] * x[1]) - l0;
-                             });
-  hybrid::set_autodiff_reset(lift_off, [p, step](auto, const auto& x) { return lift_off_map_t(p, step, x); });
+  auto lift_off = detail::rear_lift_off_guard(l0, ground);
+  hybrid::set_autodiff_reset(
+      lift_off, [p, step, ground](auto, const auto& x) { return lift_off_map_t(p, step, x, ground); });
   lift_off.terminal = options.terminal_lift_off;
 
   std::vector<hybrid::Mode> modes;
   modes.push_back(std::move(ss));
-  detail::add_double_support_modes(modes, p, ref, kDoubleSupportDim + extra, std::move(lift_off));
+  detail::add_double_support_modes(modes, p, ref, kDoubleSupportDim + extra, std::move(lift_off), ground);
   return hybrid::HybridSystem(std::move(modes));
 }
 
 Eigen::Vector3d feet_errors(const VslipFeetParams& p, const HipReference& ref, std::string_view mode,
-                            const VecIn& x) {
+                            const VecIn& x, const GroundProfile& ground) {
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
   if (mode == "single_support") {
     check_size("feet_errors", x.size(), kFeetSingleSupportDim, kFeetSingleSupportDim + kAuditStates);
     const Eigen::Vector3d qd = feet_joint_velocity(p, x);
     const MinimumJerk swing(x[8], std::numbers::pi - p.attack_angle, ref.single_support_time);
-    h << ref.height(x[0]) - x[1], ref.speed(x[0]) - qd[0], swing(x[7]).value - x[2];
+    h << ref.height(x[0]) + detail::ground_height(ground, x[6]) - x[1], ref.speed(x[0]) - qd[0],
+        swing(x[7]).value - x[2];
   } else if (mode == "double_support" || mode == "double_support_band") {
     check_size("feet_errors", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-    h << ref.height(x[0]) - x[1], ref.speed(x[0]) - x[2] / p.hip_mass, 0.0;
+    h << ref.height(x[0]) + detail::ground_height(ground, x[4]) - x[1], ref.speed(x[0]) - x[2] / p.hip_mass,
+        0.0;
   } else {
     throw std::invalid_argument("feet_errors: unknown mode '" + std::string(mode) + "'");
   }
@@ -679,6 +708,109 @@ WalkResult walk_vslip_feet(const VslipFeetParams& p, const HipReference& ref, co
   return walk_steps(
       system, x0, steps, options, [p](const Eigen::VectorXd& x) { return feet_single_support_energy(p, x); },
       p.total_mass(), p.gravity);
+}
+
+hybrid::SimulatorOptions swing_step_simulator_options() {
+  hybrid::SimulatorOptions s;
+  s.backend = hybrid::Backend::kCvode;
+  s.rtol = 1e-10;
+  s.atol = 1e-12;
+  s.record_dense_output = false;
+  return s;
+}
+
+namespace {
+/// The double-support states just before each lift-off of a walk of `steps` lift-offs; stops at a
+/// failure and reports it in `failure`.
+std::vector<Vec> lift_off_states(const hybrid::HybridSystem& system, const Vec& x0, int steps,
+                                 const hybrid::SimulatorOptions& options, std::string& failure) {
+  const int ss = system.mode_index("single_support");
+  if (x0.size() != system.mode(ss).dimension) {
+    std::ostringstream msg;
+    msg << "swing_step_response: x0: expected " << system.mode(ss).dimension << ", got " << x0.size();
+    throw std::invalid_argument(msg.str());
+  }
+  hybrid::SimulatorOptions opts = options;
+  opts.record_dense_output = false;
+  hybrid::Simulator sim(system, opts);
+  std::vector<Vec> out;
+  Vec x = x0;
+  double t = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const hybrid::SimulationResult r = sim.run(ss, t, x, t + 20.0);
+    const auto& ev = r.trajectory.events;
+    if (r.status.reason != hybrid::StopReason::kTerminalEvent || ev.empty() ||
+        ev.back().guard_name != "lift_off") {
+      failure = "step " + std::to_string(k) + ": " +
+                (ev.empty() ? std::string(hybrid::to_string(r.status.reason)) : ev.back().guard_name) + " " +
+                r.status.message;
+      break;
+    }
+    out.push_back(ev.back().state_before.head(kDoubleSupportDim));
+    t = r.final_time;
+    x = r.final_state;
+  }
+  return out;
+}
+}  // namespace
+
+SwingStepResponse swing_step_response(const hybrid::HybridSystem& flat, const hybrid::HybridSystem& rough,
+                                      const GroundProfile& ground, double edge, double height,
+                                      double step_length, double hip_mass, const Vec& x0, int steps,
+                                      double tolerance, const hybrid::SimulatorOptions& options) {
+  if (steps < 1)
+    throw std::invalid_argument("swing_step_response: expected steps >= 1, got " + std::to_string(steps));
+  SwingStepResponse r;
+  r.height = height;
+  r.edge = edge;
+  r.tolerance = tolerance;
+  std::string flat_failure;
+  const std::vector<Vec> ref = lift_off_states(flat, x0, steps, options, flat_failure);
+  const std::vector<Vec> got = lift_off_states(rough, x0, steps, options, r.failure);
+  r.steps = static_cast<int>(got.size());
+  r.survived = r.steps == steps;
+  const std::size_t n = std::min(ref.size(), got.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec& a = got[k];
+    const Vec& b = ref[k];
+    const double shift = static_cast<double>(k) * step_length;  // the flat run's shifts so far
+    double d = std::abs(a[0] - shift - b[0]);
+    d = std::max(d, std::abs(a[1] - detail::ground_height(ground, a[4]) - b[1]));
+    d = std::max(d, std::abs(a[2] - b[2]) / hip_mass);
+    d = std::max(d, std::abs(a[3] - b[3]) / hip_mass);
+    d = std::max(d, std::abs(a[4] - shift - b[4]));
+    d = std::max(d, std::abs(a[5] - shift - b[5]));
+    r.deviation.push_back(d);
+    r.max_deviation = std::max(r.max_deviation, d);
+  }
+  if (!flat_failure.empty() && r.failure.empty()) r.failure = "flat-ground walk: " + flat_failure;
+  for (std::size_t k = 0; k < r.deviation.size(); ++k) {
+    if (r.deviation[k] > tolerance) {
+      r.disturbed_step = static_cast<int>(k);
+      break;
+    }
+  }
+  if (r.disturbed_step >= 0) {
+    for (std::size_t k = static_cast<std::size_t>(r.disturbed_step) + 1; k < r.deviation.size(); ++k) {
+      if (r.deviation[k] < tolerance) {
+        r.steps_to_recover = static_cast<int>(k) - r.disturbed_step;
+        break;
+      }
+    }
+  }
+  return r;
+}
+
+SwingStepResponse vslip_feet_step_response(const VslipFeetParams& p, const HipReference& ref, const Vec& x0,
+                                           double height, int steps, double edge_steps, double tolerance) {
+  check_size("vslip_feet_step_response: x0", x0.size(), kFeetSingleSupportDim, kFeetSingleSupportDim);
+  SwingModelOptions o{.audit = false, .terminal_lift_off = true};
+  const hybrid::HybridSystem flat = make_vslip_feet(p, ref, o);
+  const double edge = x0[6] + edge_steps * ref.step_length;
+  o.ground = ground_step(edge, height);
+  const hybrid::HybridSystem rough = make_vslip_feet(p, ref, o);
+  return swing_step_response(flat, rough, o.ground, edge, height, ref.step_length, p.hip_mass, x0, steps,
+                             tolerance, swing_step_simulator_options());
 }
 
 namespace {

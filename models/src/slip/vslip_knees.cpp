@@ -50,20 +50,21 @@ Eigen::Matrix<T, 4, 4> mass_t(const VslipFeetParams& p, const T& q3, const T& q4
 }
 
 template <class T>
-T energy_t(const VslipFeetParams& p, const VectorT<T>& x) {
+T energy_t(const VslipFeetParams& p, const VectorT<T>& x, const GroundProfile& g = {}) {
   using std::sin;
   using std::sqrt;
   const Eigen::Matrix<T, 4, 4> m = mass_t(p, x[2], x[3]);
   const Eigen::Matrix<T, 4, 1> mom = x.segment(4, 4);
   const Eigen::Matrix<T, 4, 1> qd = m.inverse() * mom;
-  const T l1 = sqrt((x[0] - x[8]) * (x[0] - x[8]) + x[1] * x[1]);
+  const T ry = x[1] - detail::ground_height(g, detail::scalar_value(x[8]));
+  const T l1 = sqrt((x[0] - x[8]) * (x[0] - x[8]) + ry * ry);
   const T e1 = p.rest_length - l1;
   return 0.5 * mom.dot(qd) + p.hip_mass * p.gravity * x[1] +
          p.foot_mass * p.gravity * (x[1] - x[3] * sin(x[2])) + 0.5 * p.stiffness * e1 * e1;
 }
 
 template <class T>
-VectorT<T> touchdown_t(const VslipFeetParams& p, const VectorT<T>& x) {
+VectorT<T> touchdown_t(const VslipFeetParams& p, const VectorT<T>& x, const GroundProfile& g = {}) {
   using std::cos;
   const Eigen::Matrix<T, 4, 4> m = mass_t(p, x[2], x[3]);
   const Eigen::Matrix<T, 4, 1> qd = m.inverse() * Eigen::Matrix<T, 4, 1>(x.segment(4, 4));
@@ -77,8 +78,8 @@ VectorT<T> touchdown_t(const VslipFeetParams& p, const VectorT<T>& x) {
   y[5] = x[0] - x[3] * cos(x[2]);
   if (audit) {
     const int b = kDoubleSupportDim;
-    const T loss = energy_t(p, VectorT<T>(x.head(kN))) -
-                   detail::double_support_energy_t(p, VectorT<T>(y.head(kDoubleSupportDim)));
+    const T loss = energy_t(p, VectorT<T>(x.head(kN)), g) -
+                   detail::double_support_energy_t(p, VectorT<T>(y.head(kDoubleSupportDim)), g);
     for (int i = 0; i < kAuditStates; ++i) y[b + i] = x[kN + i];
     y[b + 2] += loss;
   }
@@ -86,7 +87,8 @@ VectorT<T> touchdown_t(const VslipFeetParams& p, const VectorT<T>& x) {
 }
 
 template <class T>
-VectorT<T> lift_off_t(const VslipFeetParams& p, double step, const VectorT<T>& x) {
+VectorT<T> lift_off_t(const VslipFeetParams& p, double step, const VectorT<T>& x,
+                      const GroundProfile& g = {}) {
   using std::atan2;
   using std::cos;
   using std::sin;
@@ -94,7 +96,7 @@ VectorT<T> lift_off_t(const VslipFeetParams& p, double step, const VectorT<T>& x
   const T qd1 = x[2] / p.hip_mass;
   const T qd2 = x[3] / p.hip_mass;
   const T dx = x[0] - x[4];
-  const T q2 = x[1];
+  const T q2 = x[1] - detail::ground_height(g, detail::scalar_value(x[4]));  // above the rear foot
   const T q3 = atan2(q2, dx);
   const T q4 = sqrt(dx * dx + q2 * q2);
   const T s3 = sin(q3);
@@ -115,8 +117,8 @@ VectorT<T> lift_off_t(const VslipFeetParams& p, double step, const VectorT<T>& x
   y[11] = q4;
   if (audit) {
     const int a = kDoubleSupportDim;
-    const T gain = energy_t(p, VectorT<T>(y.head(kN))) -
-                   detail::double_support_energy_t(p, VectorT<T>(x.head(kDoubleSupportDim)));
+    const T gain = energy_t(p, VectorT<T>(y.head(kN)), g) -
+                   detail::double_support_energy_t(p, VectorT<T>(x.head(kDoubleSupportDim)), g);
     for (int i = 0; i < kAuditStates; ++i) y[kN + i] = x[a + i];
     y[kN + 3] += gain;
     y[kN + 4] += step;
@@ -135,7 +137,7 @@ struct KneesTerms {
   Eigen::Matrix<double, 4, 3> g;
 };
 
-KneesTerms knees_terms(const VslipKneesParams& kp, const VecIn& x) {
+KneesTerms knees_terms(const VslipKneesParams& kp, const VecIn& x, const GroundProfile& ground) {
   const VslipFeetParams& p = kp.base;
   KneesTerms t;
   const double q3 = x[2];
@@ -156,7 +158,7 @@ KneesTerms knees_terms(const VslipKneesParams& kp, const VecIn& x) {
   dj4(1, 2) = -c3;
   const Eigen::Matrix4d dm3 = p.foot_mass * (dj3.transpose() * jf + jf.transpose() * dj3);
   const Eigen::Matrix4d dm4 = p.foot_mass * (dj4.transpose() * jf + jf.transpose() * dj4);
-  const Eigen::Vector2d r(x[0] - x[8], x[1]);
+  const Eigen::Vector2d r(x[0] - x[8], x[1] - detail::ground_height(ground, x[8]));
   const double l = r.norm();
   Eigen::Vector4d dv;
   dv[0] = p.stiffness * (l - p.rest_length) * r[0] / l;
@@ -202,9 +204,10 @@ Eigen::Matrix4d knees_mass_matrix(const VslipKneesParams& params, double q3, dou
   return mass_t<double>(params.base, q3, q4);
 }
 
-double knees_single_support_energy(const VslipKneesParams& params, const VecIn& x) {
+double knees_single_support_energy(const VslipKneesParams& params, const VecIn& x,
+                                   const GroundProfile& ground) {
   check_size("knees_single_support_energy", x.size(), kN, kN + kAuditStates);
-  return energy_t<double>(params.base, Vec(x.head(kN)));
+  return energy_t<double>(params.base, Vec(x.head(kN)), ground);
 }
 
 Eigen::Vector4d knees_joint_velocity(const VslipKneesParams& params, const VecIn& x) {
@@ -218,13 +221,13 @@ Eigen::Vector2d knees_foot_velocity(const VslipKneesParams& params, const VecIn&
 }
 
 Eigen::Vector3d knees_single_support_control(const VslipKneesParams& kp, const HipReference& ref,
-                                             const VecIn& x, SwingPhase phase) {
+                                             const VecIn& x, SwingPhase phase, const GroundProfile& ground) {
   check_size("knees_single_support_control", x.size(), kN, kN + kAuditStates);
   const VslipFeetParams& p = kp.base;
-  const KneesTerms t = knees_terms(kp, x);
+  const KneesTerms t = knees_terms(kp, x, ground);
   const double q1 = x[0];
   const double s = ref.height_slope(q1);
-  const double h1 = ref.height(q1) - x[1];
+  const double h1 = ref.height(q1) + detail::ground_height(ground, x[8]) - x[1];  // above the stance foot
   const double lf_h1 = s * t.qd[0] - t.qd[1];
   const double lf2_h1 = ref.height_curvature(q1) * t.qd[0] * t.qd[0] + s * t.a0[0] - t.a0[1];
   const double tsw = ref.single_support_time;
@@ -265,10 +268,10 @@ Eigen::Vector3d knees_single_support_control(const VslipKneesParams& kp, const H
 }
 
 void knees_single_support_rhs(const VslipKneesParams& kp, const HipReference& ref, const VecIn& x,
-                              Eigen::Ref<Eigen::VectorXd> dx, SwingPhase phase) {
+                              Eigen::Ref<Eigen::VectorXd> dx, SwingPhase phase, const GroundProfile& ground) {
   check_size("knees_single_support_rhs", x.size(), kN, kN + kAuditStates);
-  const KneesTerms t = knees_terms(kp, x);
-  const Eigen::Vector3d u = knees_single_support_control(kp, ref, x, phase);
+  const KneesTerms t = knees_terms(kp, x, ground);
+  const Eigen::Vector3d u = knees_single_support_control(kp, ref, x, phase, ground);
   dx.setZero();
   dx.head<4>() = t.qd;                   // q̇ = ∂H/∂p
   dx.segment<4>(4) = t.pdot0 + t.b * u;  // ṗ = −∂H/∂q + B u (eq. (18))
@@ -280,14 +283,16 @@ void knees_single_support_rhs(const VslipKneesParams& kp, const HipReference& re
   }
 }
 
-Eigen::VectorXd knees_touchdown_map(const VslipKneesParams& params, const VecIn& x) {
+Eigen::VectorXd knees_touchdown_map(const VslipKneesParams& params, const VecIn& x,
+                                    const GroundProfile& ground) {
   check_size("knees_touchdown_map", x.size(), kN, kN + kAuditStates);
-  return touchdown_t<double>(params.base, Vec(x));
+  return touchdown_t<double>(params.base, Vec(x), ground);
 }
 
-Eigen::VectorXd knees_lift_off_map(const VslipKneesParams& params, double step_length, const VecIn& x) {
+Eigen::VectorXd knees_lift_off_map(const VslipKneesParams& params, double step_length, const VecIn& x,
+                                   const GroundProfile& ground) {
   check_size("knees_lift_off_map", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-  return lift_off_t<double>(params.base, step_length, Vec(x));
+  return lift_off_t<double>(params.base, step_length, Vec(x), ground);
 }
 
 hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipReference& ref,
@@ -297,22 +302,31 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipRefer
   const VslipFeetParams p = kp.base;
   const int extra = options.audit ? kAuditStates : 0;
   const double l0 = p.rest_length;
-  const double step = ref.step_length;
+  const GroundProfile ground = options.ground;
+  // Absolute coordinates on uneven ground (no lift-off shift), as in make_vslip_feet.
+  const double step = ground ? 0.0 : ref.step_length;
   const double tsw = ref.single_support_time;
 
   auto touchdown = make_guard("touchdown", hybrid::Crossing::kFalling, "double_support_band",
-                              [](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                              [ground](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                                using std::cos;
                                 using std::sin;
                                 using T = std::decay_t<decltype(x[0])>;
                                 // (x[2] − x[2] keeps the AD derivative vector sized in the front half)
                                 const T back = x[2] < kHalfPi ? T(kHalfPi - x[2]) : T(x[2] - x[2]);
-                                return x[1] - x[3] * sin(x[2]) + kMask * back * back;
+                                // The ground under the foot s1 = q1 − q4 cos q3; flat: the old guard.
+                                const double z =
+                                    ground ? ground(detail::scalar_value(x[0] - x[3] * cos(x[2]))) : 0.0;
+                                return x[1] - x[3] * sin(x[2]) - z + kMask * back * back;
                               });
-  hybrid::set_autodiff_reset(touchdown, [p](auto, const auto& x) { return touchdown_t(p, x); });
+  hybrid::set_autodiff_reset(touchdown,
+                             [p, ground](auto, const auto& x) { return touchdown_t(p, x, ground); });
   auto flight = make_guard("flight", hybrid::Crossing::kRising, "",
-                           [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
+                           [l0, ground](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
                              using std::sqrt;
-                             return sqrt((x[0] - x[8]) * (x[0] - x[8]) + x[1] * x[1]) - l0;
+                             using T = std::decay_t<decltype(x[0])>;
+                             const T y = x[1] - detail::ground_height(ground, detail::scalar_value(x[8]));
+                             return sqrt((x[0] - x[8]) * (x[0] - x[8]) + y * y) - l0;
                            });
   flight.terminal = true;
   auto fall =
@@ -323,8 +337,8 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipRefer
       make_guard("swing_end", hybrid::Crossing::kRising, "single_support_hold",
                  [tsw](auto, const auto& x) -> std::decay_t<decltype(x[0])> { return x[9] - tsw; });
 
-  auto rhs = [kp, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
-    knees_single_support_rhs(kp, ref, x, dx, SwingPhase::kSwing);
+  auto rhs = [kp, ref, ground](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    knees_single_support_rhs(kp, ref, x, dx, SwingPhase::kSwing, ground);
   };
   hybrid::Mode ss;
   ss.name = "single_support";
@@ -334,28 +348,25 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& kp, const HipRefer
   hybrid::Mode hold;
   hold.name = "single_support_hold";
   hold.dimension = kN + extra;
-  hold.flow.rhs = [kp, ref](double, hybrid::VecRef x, hybrid::VecOut dx) {
-    knees_single_support_rhs(kp, ref, x, dx, SwingPhase::kHold);
+  hold.flow.rhs = [kp, ref, ground](double, hybrid::VecRef x, hybrid::VecOut dx) {
+    knees_single_support_rhs(kp, ref, x, dx, SwingPhase::kHold, ground);
   };
   hold.guards = {touchdown, flight, fall};
 
-  auto lift_off = make_guard("lift_off", hybrid::Crossing::kRising, "single_support",
-                             [l0](auto, const auto& x) -> std::decay_t<decltype(x[0])> {
-                               using std::sqrt;
-                               return sqrt((x[0] - x[4]) * (x[0] - x[4]) + x[1] * x[1]) - l0;
-                             });
-  hybrid::set_autodiff_reset(lift_off, [p, step](auto, const auto& x) { return lift_off_t(p, step, x); });
+  auto lift_off = detail::rear_lift_off_guard(l0, ground);
+  hybrid::set_autodiff_reset(
+      lift_off, [p, step, ground](auto, const auto& x) { return lift_off_t(p, step, x, ground); });
   lift_off.terminal = options.terminal_lift_off;
 
   std::vector<hybrid::Mode> modes;
   modes.push_back(std::move(ss));
   modes.push_back(std::move(hold));
-  detail::add_double_support_modes(modes, p, ref, kDoubleSupportDim + extra, std::move(lift_off));
+  detail::add_double_support_modes(modes, p, ref, kDoubleSupportDim + extra, std::move(lift_off), ground);
   return hybrid::HybridSystem(std::move(modes));
 }
 
 Eigen::Vector4d knees_errors(const VslipKneesParams& kp, const HipReference& ref, std::string_view mode,
-                             const VecIn& x) {
+                             const VecIn& x, const GroundProfile& ground) {
   Eigen::Vector4d h = Eigen::Vector4d::Zero();
   if (mode == "single_support" || mode == "single_support_hold") {
     check_size("knees_errors", x.size(), kN, kN + kAuditStates);
@@ -363,10 +374,12 @@ Eigen::Vector4d knees_errors(const VslipKneesParams& kp, const HipReference& ref
     const double tsw = ref.single_support_time;
     const double r3 = MinimumJerk(x[10], std::numbers::pi - kp.base.attack_angle, tsw)(x[9]).value;
     const double r4 = QuadraticRetraction(x[11], kp.base.rest_length, kp.retraction, tsw)(x[9]).value;
-    h << ref.height(x[0]) - x[1], ref.speed(x[0]) - qd[0], r3 - x[2], r4 - x[3];
+    h << ref.height(x[0]) + detail::ground_height(ground, x[8]) - x[1], ref.speed(x[0]) - qd[0], r3 - x[2],
+        r4 - x[3];
   } else if (mode == "double_support" || mode == "double_support_band") {
     check_size("knees_errors", x.size(), kDoubleSupportDim, kDoubleSupportDim + kAuditStates);
-    h << ref.height(x[0]) - x[1], ref.speed(x[0]) - x[2] / kp.base.hip_mass, 0.0, 0.0;
+    h << ref.height(x[0]) + detail::ground_height(ground, x[4]) - x[1],
+        ref.speed(x[0]) - x[2] / kp.base.hip_mass, 0.0, 0.0;
   } else {
     throw std::invalid_argument("knees_errors: unknown mode '" + std::string(mode) + "'");
   }
@@ -380,6 +393,23 @@ WalkResult walk_vslip_knees(const VslipKneesParams& kp, const HipReference& ref,
       system, x0, steps, options,
       [kp](const Eigen::VectorXd& x) { return knees_single_support_energy(kp, x); }, kp.base.total_mass(),
       kp.base.gravity);
+}
+
+}  // namespace stride::models::slip
+
+namespace stride::models::slip {
+
+SwingStepResponse vslip_knees_step_response(const VslipKneesParams& kp, const HipReference& ref,
+                                            const Vec& x0, double height, int steps, double edge_steps,
+                                            double tolerance) {
+  check_size("vslip_knees_step_response: x0", x0.size(), kN, kN);
+  SwingModelOptions o{.audit = false, .terminal_lift_off = true};
+  const hybrid::HybridSystem flat = make_vslip_knees(kp, ref, o);
+  const double edge = x0[8] + edge_steps * ref.step_length;
+  o.ground = ground_step(edge, height);
+  const hybrid::HybridSystem rough = make_vslip_knees(kp, ref, o);
+  return swing_step_response(flat, rough, o.ground, edge, height, ref.step_length, kp.base.hip_mass, x0,
+                             steps, tolerance, swing_step_simulator_options());
 }
 
 }  // namespace stride::models::slip

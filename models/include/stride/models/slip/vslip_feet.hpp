@@ -60,6 +60,7 @@
 #include "stride/hybrid/simulator.hpp"
 #include "stride/models/slip/slip_params.hpp"
 #include "stride/models/slip/swing_reference.hpp"
+#include "stride/models/slip/vslip.hpp"
 
 namespace stride::models::slip {
 
@@ -85,6 +86,15 @@ struct VslipFeetParams : SlipParams {
 struct SwingModelOptions {
   bool audit = false;              ///< append (W_abs, W_port, E_td, E_lo, X) to every mode
   bool terminal_lift_off = false;  ///< end a run at each lift-off (after its reset)
+  /// Ground height z(x) (vslip.hpp); empty: flat ground z ≡ 0, and every function is bit for bit
+  /// the flat-ground one. With a profile, as in make_vslip: foot i stands at (c_i, z(c_i)), so leg
+  /// lengths, spring forces, energies and the lift-off angle use q2 − z(c_i); h1 = q2*(q1) + z(c) − q2
+  /// is measured above the stance foot (the rear foot c_r in double support); the touchdown guard
+  /// is the swing foot's height above the ground under it; and the lift-off shift by −D is off
+  /// (absolute coordinates, so z is evaluated where the feet are; the reference is D-periodic, so
+  /// the closed loop is the same). z is piecewise constant: guard gradients and reset Jacobians
+  /// (AD) treat z(c) as a constant, exact away from a step edge.
+  GroundProfile ground = nullptr;
 };
 
 /// Number of audit states appended by SwingModelOptions::audit.
@@ -98,7 +108,8 @@ inline constexpr int kFeetSingleSupportDim = 9;
 
 /// H = |p|²/(2 m_h) + m_h g0 q2 + ½k0(L0 − L_r)² + ½k0(L0 − L_f)² of the double-support state
 /// (Visser Sec. II-A with M = diag(m_h, m_h), eq. (3)) [J]. Extra (audit) entries are ignored.
-double double_support_energy(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x);
+double double_support_energy(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const GroundProfile& ground = {});
 
 /// Proposition 1 inputs (u1, u2) of the double-support phase: eq. (9) with the Moore–Penrose
 /// pseudo-inverse when `band`, eq. (10) otherwise; clipped to the stiffness bounds (6). When
@@ -106,11 +117,13 @@ double double_support_energy(const VslipFeetParams& params, const Eigen::Ref<con
 /// state layout (q1, q2, p1, p2, c_rear, c_front)); otherwise (synthetic references) the same laws
 /// evaluated here — `own_double_support_control`, which the tests check against vslip_control().
 Eigen::Vector2d double_support_control(const VslipFeetParams& params, const HipReference& reference,
-                                       const Eigen::Ref<const Eigen::VectorXd>& x, bool band);
+                                       const Eigen::Ref<const Eigen::VectorXd>& x, bool band,
+                                       const GroundProfile& ground = {});
 
 /// Proposition 1 evaluated by this file (the path for references without a ReferenceGait).
 Eigen::Vector2d own_double_support_control(const VslipFeetParams& params, const HipReference& reference,
-                                           const Eigen::Ref<const Eigen::VectorXd>& x, bool band);
+                                           const Eigen::Ref<const Eigen::VectorXd>& x, bool band,
+                                           const GroundProfile& ground = {});
 
 /// ẋ of the closed-loop double-support state (first 6 entries) and, when `dx` is longer, the
 /// audit rates (|⟨u|y⟩|, ⟨u|y⟩, 0, 0, 0). `x` and `dx` have the same size (6 or 11).
@@ -118,7 +131,8 @@ Eigen::Vector2d own_double_support_control(const VslipFeetParams& params, const 
 /// rounding) on drift terms computed once, with the reference from ReferenceGait::sample (one
 /// pass) when `reference.gait` is set; no heap allocation.
 void double_support_rhs(const VslipFeetParams& params, const HipReference& reference, bool band,
-                        const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx);
+                        const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx,
+                        const GroundProfile& ground = {});
 
 // ---------------------------------------------------------------- single support (feet)
 
@@ -134,12 +148,15 @@ Eigen::Matrix<double, 6, 6> feet_interconnection(const VslipFeetParams& params,
                                                  const Eigen::Ref<const Eigen::VectorXd>& x);
 /// [0; B] of eq. (13) with B = S⁻ᵀ [[∂φ1/∂q1, 0], [∂φ1/∂q2, 0], [0, 1]], φ1 = −½(L0 − L1)².
 Eigen::Matrix<double, 6, 2> feet_input_matrix(const VslipFeetParams& params,
-                                              const Eigen::Ref<const Eigen::VectorXd>& x);
+                                              const Eigen::Ref<const Eigen::VectorXd>& x,
+                                              const GroundProfile& ground = {});
 /// H = ½pᵀM_ss⁻¹p + (m_h + m_f)g0(q2 − d_com sin q3) + ½k0(L0 − L1)² (Sec. IV-A) [J].
-double feet_single_support_energy(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x);
+double feet_single_support_energy(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  const GroundProfile& ground = {});
 /// ∇H (6) at x = (q, p, c, ...).
 Eigen::Matrix<double, 6, 1> feet_energy_gradient(const VslipFeetParams& params,
-                                                 const Eigen::Ref<const Eigen::VectorXd>& x);
+                                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                 const GroundProfile& ground = {});
 /// q̇ = S⁻¹ M_ss⁻¹ p.
 Eigen::Vector3d feet_joint_velocity(const VslipFeetParams& params,
                                     const Eigen::Ref<const Eigen::VectorXd>& x);
@@ -148,7 +165,8 @@ Eigen::Vector2d feet_foot_velocity(const VslipFeetParams& params, const Eigen::R
 /// Proposition 2 inputs (u1, τ), eq. (14), with q3* the minimum-jerk reference from x[8] to
 /// π − α0 over T_swing evaluated at σ = x[7].
 Eigen::Vector2d feet_single_support_control(const VslipFeetParams& params, const HipReference& reference,
-                                            const Eigen::Ref<const Eigen::VectorXd>& x);
+                                            const Eigen::Ref<const Eigen::VectorXd>& x,
+                                            const GroundProfile& ground = {});
 /// ẋ of the closed-loop single-support state (eq. (13) with eq. (14), σ̇ = 1, ċ = q̇3_lo = 0)
 /// plus the audit rates when x has 14 entries. Evaluated in fixed-size storage, with J∇H and B
 /// multiplied out (J's lower-right block S⁻ᵀ(Dᵀ − D)S⁻¹ vanishes identically) and the terms the
@@ -156,15 +174,18 @@ Eigen::Vector2d feet_single_support_control(const VslipFeetParams& params, const
 /// (FourierSeries::evaluate) when `reference.gait` is set. Equal to J∇H + [0; B] u of the matrix
 /// functions above to rounding.
 void feet_single_support_rhs(const VslipFeetParams& params, const HipReference& reference,
-                             const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx);
+                             const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx,
+                             const GroundProfile& ground = {});
 /// Touchdown momentum map (Sec. IV-B): single-support x⁻ → double-support x⁺ (audit entries
 /// carried, E_td increased by H⁻ − H⁺ = ½ m_f |v_foot|²).
-Eigen::VectorXd feet_touchdown_map(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x);
+Eigen::VectorXd feet_touchdown_map(const VslipFeetParams& params, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const GroundProfile& ground = {});
 /// Lift-off momentum map (Sec. IV-B): double-support x⁻ → single-support x⁺, relabelling the
 /// front foot as stance foot and shifting horizontal coordinates by −step_length (audit: E_lo
 /// increased by H⁺ − H⁻, X by step_length).
 Eigen::VectorXd feet_lift_off_map(const VslipFeetParams& params, double step_length,
-                                  const Eigen::Ref<const Eigen::VectorXd>& x);
+                                  const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  const GroundProfile& ground = {});
 
 /// The closed loop of Sec. IV as a HybridSystem (modes and guards described in the file
 /// comment). \throws std::invalid_argument on invalid parameters or reference.
@@ -174,7 +195,8 @@ hybrid::HybridSystem make_vslip_feet(const VslipFeetParams& params, const HipRef
 /// Error functions (h1, h2, h3) of Proposition 2 in mode `mode` of make_vslip_feet:
 /// h1 = q2*(q1) − q2, h2 = q̇1*(q1) − q̇1, h3 = q3*(σ) − q3 (≡ 0 in double support, as in Fig. 7).
 Eigen::Vector3d feet_errors(const VslipFeetParams& params, const HipReference& reference,
-                            std::string_view mode, const Eigen::Ref<const Eigen::VectorXd>& x);
+                            std::string_view mode, const Eigen::Ref<const Eigen::VectorXd>& x,
+                            const GroundProfile& ground = {});
 
 /// A double-support state on the reference just before lift-off: rear foot at q1 = 0, front foot
 /// at step_length, q1 solving q1² + q2*(q1)² = L0² (Newton), q̇1 = q̇1*(q1), q̇2 = q2*'(q1) q̇1.
@@ -214,12 +236,24 @@ WalkResult walk_steps(const hybrid::HybridSystem& system, const Eigen::VectorXd&
                       double total_mass, double gravity);
 
 namespace detail {
-/// The double-support energy for any scalar (double or hybrid::AutoDiff), x = (q1, q2, p1, p2, c_r, c_f).
+/// z(x), 0 for an empty profile.
+inline double ground_height(const GroundProfile& ground, double x) { return ground ? ground(x) : 0.0; }
+/// The value of a double or an AD scalar (the ground height is a constant for AD).
+inline double scalar_value(double v) { return v; }
 template <class T>
-T double_support_energy_t(const VslipFeetParams& p, const Eigen::Matrix<T, Eigen::Dynamic, 1>& x) {
+double scalar_value(const T& v) {
+  return v.value();
+}
+/// The double-support energy for any scalar (double or hybrid::AutoDiff), x = (q1, q2, p1, p2, c_r, c_f),
+/// feet at (c, z(c)).
+template <class T>
+T double_support_energy_t(const VslipFeetParams& p, const Eigen::Matrix<T, Eigen::Dynamic, 1>& x,
+                          const GroundProfile& ground = {}) {
   using std::sqrt;
-  const T lr = sqrt((x[0] - x[4]) * (x[0] - x[4]) + x[1] * x[1]);
-  const T lf = sqrt((x[0] - x[5]) * (x[0] - x[5]) + x[1] * x[1]);
+  const T yr = x[1] - ground_height(ground, scalar_value(x[4]));
+  const T yf = x[1] - ground_height(ground, scalar_value(x[5]));
+  const T lr = sqrt((x[0] - x[4]) * (x[0] - x[4]) + yr * yr);
+  const T lf = sqrt((x[0] - x[5]) * (x[0] - x[5]) + yf * yf);
   const T er = p.rest_length - lr;
   const T ef = p.rest_length - lf;
   return (x[2] * x[2] + x[3] * x[3]) / (2.0 * p.hip_mass) + p.hip_mass * p.gravity * x[1] +
@@ -229,7 +263,11 @@ T double_support_energy_t(const VslipFeetParams& p, const Eigen::Matrix<T, Eigen
 /// the Proposition 1 flows and their guards; `lift_off` (reset and target set by the caller) is
 /// the band mode's first guard. Shared by make_vslip_feet and make_vslip_knees.
 void add_double_support_modes(std::vector<hybrid::Mode>& modes, const VslipFeetParams& params,
-                              const HipReference& reference, int dim, hybrid::Guard lift_off);
+                              const HipReference& reference, int dim, hybrid::Guard lift_off,
+                              const GroundProfile& ground = {});
+/// The guard "lift_off" (rear leg at rest length, L_r − L0 rising, target "single_support") with
+/// the rear foot at (c_r, z(c_r)); the caller sets reset and terminal.
+hybrid::Guard rear_lift_off_guard(double rest_length, const GroundProfile& ground = {});
 }  // namespace detail
 
 /// Average forward speed and cost of transport of the model with feet over `steps` steps from
@@ -237,6 +275,50 @@ void add_double_support_modes(std::vector<hybrid::Mode>& modes, const VslipFeetP
 WalkResult walk_vslip_feet(const VslipFeetParams& params, const HipReference& reference,
                            const Eigen::VectorXd& x0, int steps,
                            const hybrid::SimulatorOptions& options = {});
+
+/// Response of a swing-leg model (feet or knees) to a single step in the ground (issue 4, the
+/// paper's motivation of rough terrain), the analogue of vslip_step_response.
+///
+/// The walk over ground_step(edge, height) is compared, lift-off by lift-off, with the walk on
+/// flat ground from the same start. At the k-th lift-off (the double-support state
+/// (q1, q2, p1, p2, c_r, c_f) just before it) the deviation is
+///   max(|Δq1|, |Δ(q2 − z(c_r))|, |Δp1|/m_h, |Δp2|/m_h, |Δc_r|, |Δc_f|)  [m or m/s],
+/// horizontal coordinates taken modulo the k shifts by D of the flat run: hip height above the
+/// stance foot, hip velocity and foothold positions (the reference is a function of q1, so the
+/// footholds of the orbit are fixed, and a recovered gait puts its feet back where the flat one
+/// does). The gait is disturbed at the first lift-off whose deviation exceeds `tolerance` and has
+/// recovered at the first one after that whose deviation is below it again.
+struct SwingStepResponse {
+  double height = 0.0;            ///< step height [m] (> 0 up, < 0 down)
+  double edge = 0.0;              ///< position of the step edge [m]
+  bool survived = false;          ///< all `steps` lift-offs reached without a failure guard
+  std::string failure;            ///< otherwise: the step and the failure guard's name
+  int steps = 0;                  ///< lift-offs reached on the uneven ground
+  int disturbed_step = -1;        ///< index of the first lift-off with deviation > tolerance
+  int steps_to_recover = -1;      ///< lift-offs after it until the deviation < tolerance (−1: never)
+  double tolerance = 1e-4;        ///< on the deviation [m, m/s]
+  std::vector<double> deviation;  ///< per lift-off reached
+  double max_deviation = 0.0;     ///< max of `deviation` [m, m/s]
+};
+
+/// The comparison of SwingStepResponse for any swing-leg system: `flat` and `rough` built with
+/// terminal_lift_off (and no audit), `rough` with `ground`, walked `steps` lift-offs from the
+/// non-audited single-support state `x0` (just after a lift-off); `step_length` is D (the shift of
+/// the flat system). \throws std::invalid_argument for steps < 1 or a wrong size of x0.
+SwingStepResponse swing_step_response(const hybrid::HybridSystem& flat, const hybrid::HybridSystem& rough,
+                                      const GroundProfile& ground, double edge, double height,
+                                      double step_length, double hip_mass, const Eigen::VectorXd& x0,
+                                      int steps, double tolerance, const hybrid::SimulatorOptions& options);
+
+/// Simulator settings of the step responses (CVODE BDF, rtol 1e-10, atol 1e-12).
+hybrid::SimulatorOptions swing_step_simulator_options();
+
+/// The model with feet over ground_step(edge, height), the edge `edge_steps` step lengths ahead of
+/// the stance foot c of `x0` (9 entries, just after a lift-off; 3.5: between two footholds of the
+/// reference's gait); see SwingStepResponse.
+SwingStepResponse vslip_feet_step_response(const VslipFeetParams& params, const HipReference& reference,
+                                           const Eigen::VectorXd& x0, double height, int steps = 12,
+                                           double edge_steps = 3.5, double tolerance = 1e-4);
 
 /// The input file of the Python peer bench/peers/vslip_feet_peer.py (JSON): the parameters, the
 /// reference gait's Fourier series (height and speed), step length and T_swing, and the start

@@ -24,6 +24,10 @@
 /// Lift-off keeps (q̇1, q̇2) and sets ṡ1 = ṡ2 = 0 (foot at rest), giving q̇4 = L̇_r and
 /// q̇3 = (cos q3 q̇2 − sin q3 q̇1)/q4; it conserves H exactly.
 ///
+/// Uneven ground (SwingModelOptions::ground): as in vslip_feet.hpp — legs and the lift-off angle
+/// use the foot heights z(c), h1 is measured above the stance foot, the touchdown guard subtracts
+/// z(q1 − q4 cos q3) (the ground under the swing foot), no lift-off shift; empty = flat, bit for bit.
+///
 /// Choices: as in vslip_feet.hpp (periodic reference with coordinate shift at lift-off,
 /// T_swing = HipReference::single_support_time, stiffness clipping with τ1, τ2 re-solved from
 /// the h3, h4 rows), total mass m_h + 2 m_f in eq. (20).
@@ -59,8 +63,8 @@ enum class SwingPhase {
 /// M(q) = Zᵀ M0 Z of eq. (17) (depends on q3, q4).
 Eigen::Matrix4d knees_mass_matrix(const VslipKneesParams& params, double q3, double q4);
 /// H = ½pᵀM⁻¹p + m_h g0 q2 + m_f g0 (q2 − q4 sin q3) + ½k0(L0 − L1)² (Sec. V-A) [J].
-double knees_single_support_energy(const VslipKneesParams& params,
-                                   const Eigen::Ref<const Eigen::VectorXd>& x);
+double knees_single_support_energy(const VslipKneesParams& params, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const GroundProfile& ground = {});
 /// q̇ = M⁻¹p.
 Eigen::Vector4d knees_joint_velocity(const VslipKneesParams& params,
                                      const Eigen::Ref<const Eigen::VectorXd>& x);
@@ -70,18 +74,21 @@ Eigen::Vector2d knees_foot_velocity(const VslipKneesParams& params,
 /// Proposition 3 inputs (u1, τ1, τ2), eq. (19).
 Eigen::Vector3d knees_single_support_control(const VslipKneesParams& params, const HipReference& reference,
                                              const Eigen::Ref<const Eigen::VectorXd>& x,
-                                             SwingPhase phase = SwingPhase::kByClock);
+                                             SwingPhase phase = SwingPhase::kByClock,
+                                             const GroundProfile& ground = {});
 /// ẋ of the closed-loop single-support state (eq. (18) with (19)), plus audit rates when x has
 /// 17 entries.
 void knees_single_support_rhs(const VslipKneesParams& params, const HipReference& reference,
                               const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx,
-                              SwingPhase phase = SwingPhase::kByClock);
+                              SwingPhase phase = SwingPhase::kByClock, const GroundProfile& ground = {});
 /// Touchdown map (Sec. V-B), single support → double support.
 Eigen::VectorXd knees_touchdown_map(const VslipKneesParams& params,
-                                    const Eigen::Ref<const Eigen::VectorXd>& x);
+                                    const Eigen::Ref<const Eigen::VectorXd>& x,
+                                    const GroundProfile& ground = {});
 /// Lift-off map (Sec. V-B), double support → single support, with the −step_length shift.
 Eigen::VectorXd knees_lift_off_map(const VslipKneesParams& params, double step_length,
-                                   const Eigen::Ref<const Eigen::VectorXd>& x);
+                                   const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const GroundProfile& ground = {});
 
 /// The closed loop of Sec. V as a HybridSystem. \throws std::invalid_argument on invalid input.
 hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& params, const HipReference& reference,
@@ -89,7 +96,14 @@ hybrid::HybridSystem make_vslip_knees(const VslipKneesParams& params, const HipR
 
 /// Error functions (h1, h2, h3, h4) of Proposition 3 (h3 = h4 = 0 in double support, Fig. 10).
 Eigen::Vector4d knees_errors(const VslipKneesParams& params, const HipReference& reference,
-                             std::string_view mode, const Eigen::Ref<const Eigen::VectorXd>& x);
+                             std::string_view mode, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const GroundProfile& ground = {});
+
+/// The model with knees over ground_step(edge, height), the edge `edge_steps` step lengths ahead of
+/// the stance foot c of `x0` (12 entries, just after a lift-off); see SwingStepResponse.
+SwingStepResponse vslip_knees_step_response(const VslipKneesParams& params, const HipReference& reference,
+                                            const Eigen::VectorXd& x0, double height, int steps = 12,
+                                            double edge_steps = 3.5, double tolerance = 1e-4);
 
 /// Average speed, cost of transport and energy audit over `steps` steps from the single-support
 /// state `x0` (12 entries, just after a lift-off).
