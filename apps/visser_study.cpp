@@ -911,7 +911,8 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
     md << "Rough terrain: a single step in the ground 3.5 step lengths ahead of the stance foot (between two "
           "footholds), "
        << terrain_steps
-       << " steps from the reference's lift-off, compared lift-off by lift-off with the same walk on flat "
+       << " steps from the reference's lift-off (absolute coordinates on the uneven ground: no lift-off "
+          "shift), compared lift-off by lift-off with the same walk on flat "
           "ground; the deviation is max(|Δq1|, |Δ(q2 − z(c_r))|, |Δq̇1|, |Δq̇2|, |Δc_r|, |Δc_f|) of the "
           "double-support state at lift-off (horizontal coordinates modulo the step length), and the gait "
           "has recovered when it falls below "

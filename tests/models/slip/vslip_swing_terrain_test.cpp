@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -120,7 +121,77 @@ TEST(SlipSwingTerrain, EnergyAuditClosesOverAStep) {
     EXPECT_LT(w.audit_residual, 1e-6) << "dz = " << dz;
     // The hip ends on the new level: q2 − z(c) near the flat gait's height, q2 itself shifted by dz.
     EXPECT_NEAR(w.final_state[1] - g(w.final_state[6]), x0[1], 0.02);
+    // The same balance for the model with knees.
+    const Eigen::VectorXd k0 = knees_start();
+    SwingModelOptions ok{.audit = true, .terminal_lift_off = true};
+    ok.ground = ground_step(k0[8] + 1.5 * ref.step_length, dz);
+    const hybrid::HybridSystem ksys = make_vslip_knees(knees_params(), ref, ok);
+    const WalkResult wk = walk_steps(
+        ksys, k0, 4, swing_step_simulator_options(),
+        [g = ok.ground](const Eigen::VectorXd& x) {
+          return knees_single_support_energy(knees_params(), x, g);
+        },
+        knees_params().base.total_mass(), knees_params().base.gravity);
+    ASSERT_TRUE(wk.ok) << wk.message;
+    EXPECT_LT(wk.audit_residual, 1e-6) << "knees, dz = " << dz;
   }
+}
+
+/// Central differences of a function R^n -> R^m.
+Eigen::MatrixXd differences(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                            const Eigen::VectorXd& x, double h) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd j(f0.size(), x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd a = x, b = x;
+    a[i] += h;
+    b[i] -= h;
+    j.col(i) = (f(a) - f(b)) / (2.0 * h);
+  }
+  return j;
+}
+
+/// AD guard gradients and reset Jacobians of `mode` against central differences at x.
+void expect_derivatives(const hybrid::HybridSystem& sys, int mode, const Eigen::VectorXd& x) {
+  const hybrid::Mode& m = sys.mode(mode);
+  for (const hybrid::Guard& g : m.guards) {
+    Eigen::VectorXd grad(m.dimension);
+    g.gradient(0.0, x, grad);
+    const Eigen::MatrixXd fd = differences(
+        [&g](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, g.function(0.0, y)); }, x, 1e-6);
+    EXPECT_LT((fd.row(0).transpose() - grad).norm(), 1e-6 * (1.0 + grad.norm())) << m.name << " " << g.name;
+    if (g.reset && g.reset_jacobian) {
+      const Eigen::VectorXd y = g.reset(0.0, x);
+      Eigen::MatrixXd jac(y.size(), m.dimension);
+      g.reset_jacobian(0.0, x, jac);
+      const Eigen::MatrixXd fdr =
+          differences([&g](const Eigen::VectorXd& z) { return Eigen::VectorXd(g.reset(0.0, z)); }, x, 1e-6);
+      EXPECT_LT((fdr - jac).norm(), 1e-5 * (1.0 + jac.norm())) << m.name << " " << g.name << " reset";
+    }
+  }
+}
+
+// Source: central differences. Away from the step edge z is constant, so the AD derivatives of
+// the guards and resets (which treat z(c) as a constant) must match the differences, with the
+// feet on the raised level (2 cm) — the stance foot, the rear foot and the swing foot.
+TEST(SlipSwingTerrain, GuardGradientsAndResetJacobiansOnARaisedLevel) {
+  const HipReference& ref = paper_reference();
+  SwingModelOptions o;
+  o.ground = ground_step(-1.0, 0.02);  // every position used below is on z = 0.02
+  const hybrid::HybridSystem feet = make_vslip_feet(feet_params(), ref, o);
+  Eigen::VectorXd xs(kFeetSingleSupportDim);
+  xs << 0.13, 0.95, 2.2, 14.0, -3.0, 1.7, 0.02, 0.1, 1.1;
+  Eigen::VectorXd xd(kDoubleSupportDim);
+  xd << 0.31, 0.95, 90.0, -4.0, 0.05, 0.72;
+  expect_derivatives(feet, 0, xs);
+  expect_derivatives(feet, 1, xd);
+  expect_derivatives(feet, 2, xd);
+  const hybrid::HybridSystem knees = make_vslip_knees(knees_params(), ref, o);
+  Eigen::VectorXd xk(kKneesSingleSupportDim);
+  xk << 0.13, 0.95, 2.2, 0.95, 14.0, -3.0, 1.7, -0.4, 0.02, 0.1, 1.1, 1.0;
+  expect_derivatives(knees, 0, xk);
+  expect_derivatives(knees, 1, xk);
+  expect_derivatives(knees, 2, xd);
 }
 
 void report(const char* model, const SwingStepResponse& r) {
