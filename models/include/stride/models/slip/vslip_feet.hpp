@@ -42,7 +42,9 @@
 ///
 /// Choices where the paper is open (documented and tested):
 /// - the reference is periodic in q1 (HipReference); at every lift-off all horizontal
-///   coordinates are shifted by −step_length (exact by periodicity; X accumulates the shift);
+///   coordinates are shifted by −step_length (exact by periodicity; X accumulates the shift) —
+///   on flat ground; with a ground profile (SwingModelOptions::ground, issue 4) the coordinates
+///   stay absolute;
 /// - T_swing = HipReference::single_support_time;
 /// - stiffness bounds: u1 is clipped to [k_min − k0, k_max − k0]; when it is clipped in single
 ///   support, τ is re-solved from the h3 row of eq. (14) with the clipped u1, so the swing-leg
