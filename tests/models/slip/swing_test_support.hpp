@@ -12,6 +12,19 @@
 
 namespace stride::models::slip::testing {
 
+/// Closed-form solution of ḧ + a ḣ + b h = 0 with h(0) = h0, ḣ(0) = hd0 at time t (over- or
+/// underdamped; a² ≠ 4b), the error dynamics the swing-leg controllers impose.
+inline double second_order_solution(double h0, double hd0, double a, double b, double t) {
+  const double s = -a / 2, disc = a * a / 4 - b;
+  if (disc > 0) {
+    const double r1 = s + std::sqrt(disc), r2 = s - std::sqrt(disc);
+    const double c1 = (hd0 - r2 * h0) / (r1 - r2);
+    return c1 * std::exp(r1 * t) + (h0 - c1) * std::exp(r2 * t);
+  }
+  const double w = std::sqrt(-disc);
+  return std::exp(s * t) * (h0 * std::cos(w * t) + (hd0 - s * h0) / w * std::sin(w * t));
+}
+
 /// Pre-event states of every "lift_off" event of a run.
 inline std::vector<Eigen::VectorXd> lift_off_states(const hybrid::SimulationResult& r) {
   std::vector<Eigen::VectorXd> out;

@@ -244,16 +244,7 @@ TEST(SlipFeet, SingleSupportErrorsFollowTheLinearErrorDynamics) {
   const Eigen::Vector2d d0 = rates(x0);
   // Closed form of ḧ + a ḣ + b h = 0: overdamped for (κd, κp) = (40, 350), underdamped for
   // (κw, κa) = (40, 1000).
-  auto solution = [](double h0, double hd0, double a, double b, double t) {
-    const double s = -a / 2, disc = a * a / 4 - b;
-    if (disc > 0) {
-      const double r1 = s + std::sqrt(disc), r2 = s - std::sqrt(disc);
-      const double c1 = (hd0 - r2 * h0) / (r1 - r2);
-      return c1 * std::exp(r1 * t) + (h0 - c1) * std::exp(r2 * t);
-    }
-    const double w = std::sqrt(-disc);
-    return std::exp(s * t) * (h0 * std::cos(w * t) + (hd0 - s * h0) / w * std::sin(w * t));
-  };
+  const auto solution = testing::second_order_solution;
   for (double t = 0.0; t < 0.25; t += 0.0025) {
     const double k1 = p.stiffness + feet_single_support_control(p, ref, r.trajectory.sample(t))[0];
     ASSERT_GT(k1, p.stiffness_min) << "stiffness clipped at t = " << t;

@@ -166,16 +166,7 @@ TEST(SlipKnees, SingleSupportErrorsFollowTheLinearErrorDynamics) {
     const double r4 = QuadraticRetraction(x[11], p.base.rest_length, p.retraction, tsw)(x[9]).rate;
     return Eigen::Vector3d(ref.height_slope(x[0]) * qd[0] - qd[1], r3 - qd[2], r4 - qd[3]);
   };
-  auto solution = [](double h0, double hd0, double a, double b, double t) {
-    const double s = -a / 2, disc = a * a / 4 - b;
-    if (disc > 0) {
-      const double r1 = s + std::sqrt(disc), r2 = s - std::sqrt(disc);
-      const double c1 = (hd0 - r2 * h0) / (r1 - r2);
-      return c1 * std::exp(r1 * t) + (h0 - c1) * std::exp(r2 * t);
-    }
-    const double w = std::sqrt(-disc);
-    return std::exp(s * t) * (h0 * std::cos(w * t) + (hd0 - s * h0) / w * std::sin(w * t));
-  };
+  const auto solution = testing::second_order_solution;
   const Eigen::Vector4d e0 = knees_errors(p, ref, "single_support", x0);
   const Eigen::Vector3d d0 = rates(x0);
   for (double t : {0.05, 0.15, 0.3}) {
