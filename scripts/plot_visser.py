@@ -58,63 +58,61 @@ def basin_panel(ax, slice_, title):
     ax.legend(fontsize=6, loc="best")
 
 
-def plot_swing(data, out, plt, np):
-    try:
-        t = np.array(values(data, "t"))
-        hs = [np.array(values(data, f"h{i}")) for i in range(1, 5)]
-        q1, q2, q2ref = np.array(values(data, "q1")), np.array(values(data, "q2")), np.array(values(data, "q2_ref"))
-        k1, k2 = np.array(values(data, "k1")), np.array(values(data, "k2"))
-        dh, wp = np.array(values(data, "energy_change")), np.array(values(data, "port_work"))
-    except (ValueError, KeyError) as e:
-        print(f"plot_visser.py: bad swing-model data: {e}", file=sys.stderr)
-        return 1
-    units = ["m", "m/s", "rad", "m"]
-    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+def run_panels(axes, np, run, text):
+    """The five panels every model shares: error functions (linear and log), hip path, leg
+    stiffness and energy balance, on axes[0][0..2], axes[1][0..1]. `run` holds t, hs (list of
+    (name, unit, values)), q1, q2, q2ref, k1, k2, dh, wp; `text` the model-specific labels."""
+    t = run["t"]
     ax = axes[0][0]
-    for i, h in enumerate(hs):
-        if np.isfinite(h).any():
-            ax.plot(t, h, label=f"h{i + 1} [{units[i]}]")
+    for name, unit, h in run["hs"]:
+        ax.plot(t, h, label=f"{name} [{unit}]")
     ax.axhline(0.0, color="k", linewidth=0.5)
     ax.set_xlabel("t [s]")
-    ax.set_title(f"{data['title']}: error functions")
+    ax.set_title(text["errors"])
     ax.legend(fontsize=7)
     ax = axes[0][1]
-    for i, h in enumerate(hs):
-        if np.isfinite(h).any():
-            ax.semilogy(t, np.abs(h) + 1e-16, label=f"|h{i + 1}|")
+    for name, unit, h in run["hs"]:
+        ax.semilogy(t, np.abs(h) + 1e-16, label=f"|{name}| [{unit}]")
     ax.set_xlabel("t [s]")
     ax.set_title("error functions, log scale")
     ax.legend(fontsize=7)
     ax = axes[0][2]
-    ax.plot(q1, q2, label="q2 (hip)")
-    ax.plot(q1, q2ref, "--", label="q2*(q1) (reference)")
-    ax.set_xlabel("q1 [m] (absolute)")
+    ax.plot(run["q1"], run["q2"], label="q2 (hip)")
+    ax.plot(run["q1"], run["q2ref"], "--", label="q2*(q1) (reference)")
+    ax.set_xlabel(text["q1"])
     ax.set_ylabel("q2 [m]")
     ax.set_title("hip trajectory (Fig. 11)")
     ax.legend(fontsize=7)
     ax = axes[1][0]
-    ax.plot(t, k1, label="k1 (stance / rear)")
-    ax.plot(t, k2, label="k2 (front, double support)")
+    ax.plot(t, run["k1"], label=text["k1"])
+    ax.plot(t, run["k2"], label=text["k2"])
     ax.set_xlabel("t [s]")
     ax.set_ylabel("k [N/m]")
-    ax.set_title("leg stiffness (Fig. 12)")
+    ax.set_title(text["stiffness"])
     ax.legend(fontsize=7)
     ax = axes[1][1]
-    ax.plot(t, dh, label="H(t) − H(0)")
-    ax.plot(t, wp, "--", label="∫⟨u|y⟩dt − E_td + E_lo")
+    ax.plot(t, run["dh"], label="H(t) − H(0)")
+    ax.plot(t, run["wp"], "--", label=text["work"])
     ax.set_xlabel("t [s]")
     ax.set_ylabel("[J]")
     twin = ax.twinx()
-    twin.plot(t, dh - wp, color="#7f7f7f", linewidth=0.8)
+    twin.plot(t, run["dh"] - run["wp"], color="#7f7f7f", linewidth=0.8)
     twin.set_ylabel("difference [J]", color="#7f7f7f")
     ax.set_title("energy balance (Figs. 13-14)")
     ax.legend(fontsize=7, loc="upper left")
-    if "basin" in data:
-        basin_panel(axes[1][2], data["basin"], "basin slice at lift-off")
-        axes[1][2].set_xlabel("forward speed q̇1 at lift-off [m/s]")
-        axes[1][2].set_ylabel("hip height q2 at lift-off [m]")
-    else:
-        axes[1][2].set_axis_off()
+
+
+def read_run(data, np, error_keys):
+    """The time series of a run (see run_panels); error_keys: (key, name, unit) per error."""
+    arr = lambda key: np.array(values(data, key))  # noqa: E731
+    run = {k: arr(k) for k in ("t", "q1", "q2", "k1", "k2")}
+    run["q2ref"], run["dh"], run["wp"] = arr("q2_ref"), arr("energy_change"), arr("port_work")
+    run["hs"] = [(name, unit, arr(key)) for key, name, unit in error_keys]
+    run["hs"] = [h for h in run["hs"] if np.isfinite(h[2]).any()]
+    return run
+
+
+def save(fig, out):
     fig.tight_layout()
     try:
         fig.savefig(out, dpi=100)
@@ -122,6 +120,25 @@ def plot_swing(data, out, plt, np):
         print(f"plot_visser.py: cannot write {out}: {e}", file=sys.stderr)
         return 1
     return 0
+
+
+def plot_swing(data, out, plt, np):
+    try:
+        run = read_run(data, np, [(f"h{i}", f"h{i}", u) for i, u in zip(range(1, 5), ["m", "m/s", "rad", "m"])])
+    except (ValueError, KeyError) as e:
+        print(f"plot_visser.py: bad swing-model data: {e}", file=sys.stderr)
+        return 1
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+    run_panels(axes, np, run, {"errors": f"{data['title']}: error functions", "q1": "q1 [m] (absolute)",
+                               "k1": "k1 (stance / rear)", "k2": "k2 (front, double support)",
+                               "stiffness": "leg stiffness (Fig. 12)", "work": "∫⟨u|y⟩dt − E_td + E_lo"})
+    if "basin" in data:
+        basin_panel(axes[1][2], data["basin"], "basin slice at lift-off")
+        axes[1][2].set_xlabel("forward speed q̇1 at lift-off [m/s]")
+        axes[1][2].set_ylabel("hip height q2 at lift-off [m]")
+    else:
+        axes[1][2].set_axis_off()
+    return save(fig, out)
 
 
 def main(argv):
@@ -142,11 +159,7 @@ def main(argv):
             data = json.load(f)
         if data.get("kind") == "swing":
             return plot_swing(data, argv[2], plt, np)
-        t = np.array(values(data, "t"))
-        h1, h2 = np.array(values(data, "h1")), np.array(values(data, "h2"))
-        q1, q2, q2ref = np.array(values(data, "q1")), np.array(values(data, "q2")), np.array(values(data, "q2_ref"))
-        k1, k2 = np.array(values(data, "k1")), np.array(values(data, "k2"))
-        dh, wp = np.array(values(data, "energy_change")), np.array(values(data, "port_work"))
+        run = read_run(data, np, [("h1", "h1", "m"), ("h2", "h2", "m/s")])
         fe, fv, fr = (np.array(values(data, k)) for k in ("family_energy", "family_speed", "family_radius"))
         bp, bv = data["basin_passive"], data["basin_vslip"]
     except (OSError, ValueError, KeyError) as e:
@@ -154,43 +167,9 @@ def main(argv):
         return 1
 
     fig, axes = plt.subplots(3, 3, figsize=(15, 12))
-    ax = axes[0][0]
-    ax.plot(t, h1, label="h1 [m]")
-    ax.plot(t, h2, label="h2 [m/s]")
-    ax.axhline(0.0, color="k", linewidth=0.5)
-    ax.set_xlabel("t [s]")
-    ax.set_title("error functions (Fig. 4)")
-    ax.legend(fontsize=7)
-    ax = axes[0][1]
-    ax.semilogy(t, np.abs(h1) + 1e-16, label="|h1| [m]")
-    ax.semilogy(t, np.abs(h2) + 1e-16, label="|h2| [m/s]")
-    ax.set_xlabel("t [s]")
-    ax.set_title("error functions, log scale")
-    ax.legend(fontsize=7)
-    ax = axes[0][2]
-    ax.plot(q1, q2, label="q2 (hip)")
-    ax.plot(q1, q2ref, "--", label="q2*(q1) (reference)")
-    ax.set_xlabel("q1 [m]")
-    ax.set_ylabel("q2 [m]")
-    ax.set_title("hip trajectory (Fig. 11)")
-    ax.legend(fontsize=7)
-    ax = axes[1][0]
-    ax.plot(t, k1, label="k1 (stance / trailing)")
-    ax.plot(t, k2, label="k2 (leading, double support)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("k [N/m]")
-    ax.set_title("leg stiffness k_i = k0 + u_i (Fig. 12)")
-    ax.legend(fontsize=7)
-    ax = axes[1][1]
-    ax.plot(t, dh, label="H(t) − H(0)")
-    ax.plot(t, wp, "--", label="∫⟨u|y⟩dt")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("[J]")
-    twin = ax.twinx()
-    twin.plot(t, dh - wp, color="#7f7f7f", linewidth=0.8, label="difference")
-    twin.set_ylabel("difference [J]", color="#7f7f7f")
-    ax.set_title("energy balance (Figs. 13-14)")
-    ax.legend(fontsize=7, loc="upper left")
+    run_panels(axes, np, run, {"errors": "error functions (Fig. 4)", "q1": "q1 [m]",
+                               "k1": "k1 (stance / trailing)", "k2": "k2 (leading, double support)",
+                               "stiffness": "leg stiffness k_i = k0 + u_i (Fig. 12)", "work": "∫⟨u|y⟩dt"})
     ax = axes[1][2]
     ax.plot(fe, fv, "o-")
     ax.axvline(data["reference_energy"], color="k", linestyle="--", linewidth=1)
@@ -211,14 +190,7 @@ def main(argv):
     ax.set_title("passive gait family: multipliers")
     basin_panel(axes[2][1], bp, "basin slice: passive SLIP")
     basin_panel(axes[2][2], bv, "basin slice: V-SLIP")
-    fig.tight_layout()
-    try:
-        fig.savefig(argv[2], dpi=100)
-    except OSError as e:
-        print(f"plot_visser.py: cannot write {argv[2]}: {e}", file=sys.stderr)
-        return 1
-    return 0
-
+    return save(fig, argv[2])
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv))
