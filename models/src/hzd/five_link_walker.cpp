@@ -138,14 +138,14 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
   const FiveLinkWalker* self = this;  // the system lives no longer than the walker
   auto biped_ptr = biped_;
   hybrid::Mode stance;
-  stance.name = "stance";
+  stance.name = kStanceMode;
   stance.dimension = 10;
   stance.flow.rhs = [self](double, hybrid::VecRef x, hybrid::VecOut dx) {
     Scratch& s = scratch(*self->controller_, *self->biped_);
     self->flow(x, dx, s.u);
   };
 
-  hybrid::Guard impact = multibody::make_impact_guard(biped_, "stance");
+  hybrid::Guard impact = multibody::make_impact_guard(biped_, kStanceMode);
   // The touchdown counts only with the swing foot ahead of the hip: g = r2y + max(0, x_hip − x2).
   // Behind the hip the term keeps g positive, so a foot scuffing the ground mid-swing does not
   // end the step; that case is the failure guard "scuff" below. Both are continuous; on the gait
@@ -181,7 +181,7 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
 
   const double leg = biped_->params().thigh_length + biped_->params().shank_length;
   hybrid::Guard hip_low;
-  hip_low.name = "hip_low";
+  hip_low.name = kHipLowGuard;
   hip_low.direction = hybrid::Crossing::kFalling;
   hip_low.terminal = true;
   hip_low.constraint = true;
@@ -193,7 +193,7 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
   stance.guards.push_back(std::move(hip_low));
 
   hybrid::Guard scuff;
-  scuff.name = "scuff";
+  scuff.name = kScuffGuard;
   scuff.direction = hybrid::Crossing::kFalling;
   scuff.terminal = true;
   scuff.function = [biped_ptr = biped_, ahead_margin](double, hybrid::VecRef x) {
@@ -205,14 +205,14 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
 
   if (options_.contact_guards) {
     hybrid::Guard unilateral;
-    unilateral.name = "stance_unilateral";
+    unilateral.name = kStanceUnilateralGuard;
     unilateral.direction = hybrid::Crossing::kFalling;
     unilateral.terminal = true;
     unilateral.constraint = true;
     unilateral.function = [self](double, hybrid::VecRef x) { return self->stance_force(x).y(); };
     stance.guards.push_back(std::move(unilateral));
     hybrid::Guard friction;
-    friction.name = "stance_friction";
+    friction.name = kStanceFrictionGuard;
     friction.direction = hybrid::Crossing::kFalling;
     friction.terminal = true;
     friction.constraint = true;
@@ -224,7 +224,7 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
   }
   if (options_.reverse_guard) {
     hybrid::Guard reverse;
-    reverse.name = "reverse";
+    reverse.name = kReverseGuard;
     reverse.direction = hybrid::Crossing::kRising;
     reverse.terminal = true;
     reverse.constraint = true;
@@ -390,6 +390,10 @@ HzdSummary summarize_hzd(const FiveLinkWalker& walker, const control::PotentialO
       out.basin_rel = control::hzd_basin_relative_size(out.closed_form.l1_max, *out.l1_min, l1_star);
   }
   return out;
+}
+
+std::vector<std::string> walker_failure_guards() {
+  return {kHipLowGuard, kScuffGuard, kStanceUnilateralGuard, kStanceFrictionGuard, kReverseGuard};
 }
 
 }  // namespace stride::models::hzd

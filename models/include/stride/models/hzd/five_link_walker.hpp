@@ -67,9 +67,19 @@ struct WalkerOptions {
   multibody::ContactLimits limits;  ///< μ0 etc.
 };
 
-/// Guard names of the stance mode.
+/// The walker's one mode and the names of its guards.
+inline constexpr const char* kStanceMode = "stance";
 inline constexpr const char* kImpactGuard = "impact";
 inline constexpr const char* kPhaseGuard = "phase";
+inline constexpr const char* kHipLowGuard = "hip_low";
+inline constexpr const char* kScuffGuard = "scuff";
+inline constexpr const char* kStanceUnilateralGuard = "stance_unilateral";
+inline constexpr const char* kStanceFrictionGuard = "stance_friction";
+inline constexpr const char* kReverseGuard = "reverse";
+
+/// The names of all five failure guards of the stance mode (the WalkerOptions defaults enable
+/// them all), for analysis::PoincareOptions::failure_guards.
+std::vector<std::string> walker_failure_guards();
 
 /// The closed-loop walker: biped, gait, controller, Stride system, zero dynamics.
 class FiveLinkWalker {

@@ -3,6 +3,7 @@
 /// The passive bipedal SLIP walker (Geyer, Seyfarth & Blickhan 2006; Visser et al. Sec. II,
 /// eqs. (1)–(4)) as a Stride hybrid system, and its natural symmetric walking gaits.
 
+#include "stride/models/slip/names.hpp"
 #include <string>
 #include <vector>
 
@@ -15,9 +16,6 @@ namespace stride::models::slip {
 using hybrid::Matrix;
 using hybrid::Vector;
 
-/// Mode names of the passive SLIP.
-inline constexpr const char* kSingleSupport = "single";
-inline constexpr const char* kDoubleSupport = "double";
 
 /// The bipedal SLIP of Visser et al. Sec. II: a point mass m_h at the hip q = (q1, q2) on two
 /// massless springs (k0, L0), Hamiltonian H = |p|²/(2 m_h) + m_h g q2 + Σ ½ k0 (L0 − L_i)²
