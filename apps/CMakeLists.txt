@@ -19,7 +19,7 @@ add_executable(stride_cli
   study.cpp
   visser_study.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
-target_link_libraries(stride_cli PRIVATE Stride::models Stride::analysis tomlplusplus::tomlplusplus
+target_link_libraries(stride_cli PRIVATE Stride::studies tomlplusplus::tomlplusplus
                                          stride_warnings)
 # Optional MPI (Debian's OpenMPI: libopenmpi-dev, openmpi-bin): `stride basin` under mpirun
 # spreads the samples over the ranks. The library stays MPI-free; only mpi_basin.cpp uses it.

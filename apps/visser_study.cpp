@@ -31,7 +31,7 @@
 #include "python_script.hpp"
 #include "stride/analysis/basin.hpp"
 #include "stride/hybrid/simulator.hpp"
-#include "stride/models/slip/slip_analysis.hpp"
+#include "stride/studies/slip_analysis.hpp"
 #include "stride/models/slip/slip_registry.hpp"
 #include "study.hpp"
 

@@ -4,12 +4,14 @@
 add_library(stride_studies
   src/claim.cpp
   src/text.cpp
+  src/solver.cpp
   src/stability.cpp
   src/slip_analysis.cpp
   src/hzd_study.cpp
   src/visser_vslip.cpp
   src/visser_swing.cpp
-  src/visser_sweeps.cpp)
+  src/visser_sweeps.cpp
+  src/visser_options.cpp)
 add_library(Stride::studies ALIAS stride_studies)
 set_target_properties(stride_studies PROPERTIES EXPORT_NAME studies OUTPUT_NAME stride_studies)
 target_include_directories(stride_studies PUBLIC

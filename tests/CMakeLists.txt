@@ -4,7 +4,7 @@ include(GoogleTest)
 # One executable per source folder; the tree mirrors the library's.
 function(stride_add_test_executable name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE Stride::models Stride::analysis stride_warnings GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE Stride::models Stride::analysis Stride::studies stride_warnings GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()

@@ -430,7 +430,8 @@ GroundProfile ground_step(double edge, double height) {
 
 VslipStepResponse vslip_step_response(const SlipParams& params,
                                       std::shared_ptr<const ReferenceGait> reference, double height,
-                                      int steps, double edge_steps, double tolerance) {
+                                      int steps, double edge_steps, double tolerance,
+                                      const hybrid::SimulatorOptions& simulator) {
   if (!reference) throw std::invalid_argument("vslip_step_response: null reference");
   VslipStepResponse r;
   r.height = height;
@@ -438,7 +439,7 @@ VslipStepResponse vslip_step_response(const SlipParams& params,
   const Vector x0 = reference->touchdown_state();
   VslipOptions o;
   o.ground = ground_step(x0[0] + edge_steps * reference->step_length(), height);
-  r.run = simulate_vslip(params, reference, x0, steps, o, 100);
+  r.run = simulate_vslip(params, reference, x0, steps, o, 100, false, simulator);
   r.survived = r.run.completed;
   if (!r.survived) r.failure = r.run.status.message;
   const int n = static_cast<int>(r.run.max_h1.size());

@@ -802,7 +802,8 @@ SwingStepResponse swing_step_response(const hybrid::HybridSystem& flat, const hy
 }
 
 SwingStepResponse vslip_feet_step_response(const VslipFeetParams& p, const HipReference& ref, const Vec& x0,
-                                           double height, int steps, double edge_steps, double tolerance) {
+                                           double height, int steps, double edge_steps, double tolerance,
+                                           const hybrid::SimulatorOptions& simulator) {
   check_size("vslip_feet_step_response: x0", x0.size(), kFeetSingleSupportDim, kFeetSingleSupportDim);
   SwingModelOptions o{.audit = false, .terminal_lift_off = true};
   const hybrid::HybridSystem flat = make_vslip_feet(p, ref, o);
@@ -810,7 +811,7 @@ SwingStepResponse vslip_feet_step_response(const VslipFeetParams& p, const HipRe
   o.ground = ground_step(edge, height);
   const hybrid::HybridSystem rough = make_vslip_feet(p, ref, o);
   return swing_step_response(flat, rough, o.ground, edge, height, ref.step_length, p.hip_mass, x0, steps,
-                             tolerance, swing_step_simulator_options());
+                             tolerance, simulator);
 }
 
 namespace {

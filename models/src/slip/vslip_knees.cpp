@@ -401,7 +401,7 @@ namespace stride::models::slip {
 
 SwingStepResponse vslip_knees_step_response(const VslipKneesParams& kp, const HipReference& ref,
                                             const Vec& x0, double height, int steps, double edge_steps,
-                                            double tolerance) {
+                                            double tolerance, const hybrid::SimulatorOptions& simulator) {
   check_size("vslip_knees_step_response: x0", x0.size(), kN, kN);
   SwingModelOptions o{.audit = false, .terminal_lift_off = true};
   const hybrid::HybridSystem flat = make_vslip_knees(kp, ref, o);
@@ -409,7 +409,7 @@ SwingStepResponse vslip_knees_step_response(const VslipKneesParams& kp, const Hi
   o.ground = ground_step(edge, height);
   const hybrid::HybridSystem rough = make_vslip_knees(kp, ref, o);
   return swing_step_response(flat, rough, o.ground, edge, height, ref.step_length, kp.base.hip_mass, x0,
-                             steps, tolerance, swing_step_simulator_options());
+                             steps, tolerance, simulator);
 }
 
 }  // namespace stride::models::slip

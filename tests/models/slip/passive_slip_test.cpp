@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "stride/hybrid/simulator.hpp"
-#include "stride/models/slip/slip_analysis.hpp"
+#include "stride/studies/slip_analysis.hpp"
 
 namespace slip = stride::models::slip;
 namespace hy = stride::hybrid;
@@ -171,7 +171,7 @@ TEST(SlipPassive, PeriodicOrbitAndMonodromyTwoWays) {
   const slip::SlipParams p;
   const auto& g = paper_gait();
   ASSERT_TRUE(g.found);
-  const slip::PassiveGaitStability s = slip::passive_gait_stability(p, g);
+  const stride::studies::PassiveGaitStability s = stride::studies::passive_gait_stability(p, g);
   ASSERT_TRUE(s.ok) << s.message;
   // the shooting integrates at rtol 1e-11; the map evaluation adds its own error of that order
   // relative to |p1| ≈ 19 kg m/s
@@ -198,7 +198,7 @@ TEST(SlipPassive, HighEnergyGaitIsStable) {
   const slip::SlipParams p;
   const slip::PassiveGait g = slip::find_passive_gait(p, 157.0);
   ASSERT_TRUE(g.found);
-  const slip::PassiveGaitStability s = slip::passive_gait_stability(p, g);
+  const stride::studies::PassiveGaitStability s = stride::studies::passive_gait_stability(p, g);
   ASSERT_TRUE(s.ok) << s.message;
   EXPECT_LT(s.nontrivial_radius_variational, 1.0);
   EXPECT_NEAR(s.nontrivial_radius_fd, s.nontrivial_radius_variational, 1e-4);

@@ -9,7 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "stride/models/slip/slip_analysis.hpp"
+#include "stride/studies/slip_analysis.hpp"
 
 namespace slip = stride::models::slip;
 namespace hy = stride::hybrid;
@@ -202,7 +202,7 @@ TEST(SlipVslip, PaperSpeedAndCostOfTransport) {
 TEST(SlipVslip, PeriodicOrbitMultipliersTwoWays) {
   const slip::SlipParams p;
   const auto ref = reference();
-  const slip::VslipOrbit o = slip::vslip_periodic_orbit(p, ref);
+  const stride::studies::VslipOrbit o = stride::studies::vslip_periodic_orbit(p, ref);
   ASSERT_TRUE(o.orbit.converged) << o.orbit.reason;
   ASSERT_EQ(o.multipliers_fd.size(), 4);
   EXPECT_NEAR(std::abs(o.multipliers_fd[0]), std::abs(o.multipliers_variational[0]), 1e-4);
@@ -258,8 +258,27 @@ TEST(SlipVslip, BasinSliceLargerThanPassive) {
   const slip::PassiveGait g = slip::find_passive_gait(p, ref->energy());
   ASSERT_TRUE(g.found);
   const double y = g.midstance_height;
-  const auto passive = slip::passive_basin_slice(p, g, y - 0.02, y + 0.02, 0.9, 1.1, 7, 20);
-  const auto active = slip::vslip_basin_slice(p, ref, y - 0.02, y + 0.02, 0.9, 1.1, 7, 30);
+  namespace studies = stride::studies;
+  studies::SliceGrid grid;
+  grid.height_lo = y - 0.02;
+  grid.height_hi = y + 0.02;
+  grid.resolution = 7;
+  grid.momentum_lo = 0.9 * g.midstance_state[2];
+  grid.momentum_hi = 1.1 * g.midstance_state[2];
+  grid.max_steps = 20;
+  grid.tolerance = 1e-6;
+  hy::SimulatorOptions so;  // CVODE BDF
+  so.rtol = 1e-9;
+  so.atol = 1e-10;
+  const auto passive = studies::passive_basin_slice(p, g, grid, so);
+  so.rtol = 1e-8;
+  so.atol = 1e-9;
+  const auto orbit = studies::vslip_midstance_orbit(p, ref, so);
+  grid.momentum_lo = 0.9 * orbit.state[2];
+  grid.momentum_hi = 1.1 * orbit.state[2];
+  grid.max_steps = 30;
+  grid.tolerance = 1e-5;
+  const auto active = studies::vslip_basin_slice(p, ref, orbit, grid, so);
   using stride::analysis::SampleClass;
   EXPECT_GT(passive.count(SampleClass::kFell), 10);
   EXPECT_EQ(active.count(SampleClass::kConverged), 49);

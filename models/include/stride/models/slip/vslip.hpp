@@ -202,6 +202,7 @@ struct VslipStepResponse {
 /// reference), and reports whether and how fast h1 recovers.
 VslipStepResponse vslip_step_response(const SlipParams& params,
                                       std::shared_ptr<const ReferenceGait> reference, double height,
-                                      int steps = 12, double edge_steps = 3.5, double tolerance = 1e-5);
+                                      int steps = 12, double edge_steps = 3.5, double tolerance = 1e-5,
+                                      const hybrid::SimulatorOptions& simulator = vslip_simulator_options());
 
 }  // namespace stride::models::slip

@@ -320,7 +320,8 @@ hybrid::SimulatorOptions swing_step_simulator_options();
 /// reference's gait); see SwingStepResponse.
 SwingStepResponse vslip_feet_step_response(const VslipFeetParams& params, const HipReference& reference,
                                            const Eigen::VectorXd& x0, double height, int steps = 12,
-                                           double edge_steps = 3.5, double tolerance = 1e-4);
+                                           double edge_steps = 3.5, double tolerance = 1e-4,
+                                           const hybrid::SimulatorOptions& simulator = swing_step_simulator_options());
 
 /// The input file of the Python peer bench/peers/vslip_feet_peer.py (JSON): the parameters, the
 /// reference gait's Fourier series (height and speed), step length and T_swing, and the start
