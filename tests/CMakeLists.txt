@@ -21,6 +21,11 @@ stride_add_test_executable(hybrid_tests
 file(GLOB STRIDE_MODEL_FAMILY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*/*_test.cpp)
 stride_add_test_executable(models_tests
   models/impact_chain_test.cpp ${STRIDE_MODEL_FAMILY_TESTS})
+# Studies (one per paper): their numbers, from tests/studies/*_test.cpp.
+file(GLOB STRIDE_STUDY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*_test.cpp)
+if(STRIDE_STUDY_TESTS)
+  stride_add_test_executable(studies_tests ${STRIDE_STUDY_TESTS})
+endif()
 stride_add_test_executable(analysis_tests
   analysis/basin_test.cpp
   analysis/continuation_test.cpp

@@ -134,6 +134,9 @@ PoincareReturn PoincareMap::evaluate(const Vector& x, double t0) {
           t = e.time;
           continue;
         }
+        out.guard = e.guard;
+        out.guard_name = e.guard_name;
+        out.guard_mode = e.mode_before;
         fail(ReturnFailure::kFell, "guard '" + e.guard_name + "' of mode '" +
                                        system_->mode(e.mode_before).name +
                                        "' fired at t = " + std::to_string(e.time));

@@ -73,6 +73,10 @@ struct PoincareReturn {
   hybrid::Vector state;      ///< the state at the k-th crossing (full coordinates), if returned
   double return_time = 0.0;  ///< time from the start to the k-th crossing
   int events = 0;            ///< events passed, the section crossings included
+  /// For kFell: the failure guard that ended the return (index in its mode, name, mode index).
+  int guard = -1;
+  std::string guard_name;
+  int guard_mode = -1;
   [[nodiscard]] bool ok() const { return failure == ReturnFailure::kNone; }
 };
 
