@@ -7,7 +7,6 @@ add_executable(stride_cli
   analysis_commands.cpp
   args.cpp
   claims.cpp
-  hzd_study.cpp
   json.cpp
   output.cpp
   python_script.cpp
@@ -17,7 +16,10 @@ add_executable(stride_cli
   scenario.cpp
   stability.cpp
   study.cpp
-  visser_study.cpp)
+  render_hzd.cpp
+  render_swing.cpp
+  render_vslip.cpp
+  study_registry.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::studies tomlplusplus::tomlplusplus
                                          stride_warnings)

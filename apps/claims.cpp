@@ -21,14 +21,6 @@ constexpr double kFixedPointTolerance = 1e-8;    // relative, on the orbit's pre
 constexpr double kMultiplierTolerance = 1e-8;    // relative, variational Floquet multiplier
 constexpr double kMultiplierFdTolerance = 1e-5;  // relative, finite-difference Floquet multiplier
 
-/// The analytic lower end of the rimless wheel's basin along the pre-impact speed: the wheel
-/// gets over the top after the impact iff its post-impact kinetic energy exceeds the rise from
-/// γ − α to the vertical, cos²(2α) ω⁻² > 2 (g/l)(1 − cos(γ − α)).
-double rimless_wheel_basin_lo(const models::RimlessWheelParams& p) {
-  const double alpha = p.half_angle();
-  return std::sqrt(2.0 * (p.gravity / p.length) * (1.0 - std::cos(p.slope - alpha))) / std::cos(2.0 * alpha);
-}
-
 /// The stability analysis of the run, converged. \throws std::runtime_error saying why not.
 const StabilityRecord& converged_stability(const RunRecord& run) {
   if (!run.stability)
@@ -173,16 +165,11 @@ ClaimDefinition impact_loss_claim() {
   c.tolerance = kImpactLossTolerance;
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
     const auto params = models::impact_chain_params(run.scenario.parameters);
-    const double e = params.restitution;
     double analytic = 0.0;
     double simulated = 0.0;
     int impacts = 0;
     for (const hybrid::EventRecord& ev : run.result.trajectory.events) {
-      constexpr std::string_view kPrefix = "contact_";
-      if (!ev.guard_name.starts_with(kPrefix)) continue;
-      const int i = std::stoi(ev.guard_name.substr(kPrefix.size()));
-      const double dv = ev.state_before[2 * i + 1] - ev.state_before[2 * i + 3];
-      analytic += 0.25 * params.mass * (1.0 - e * e) * dv * dv;
+      analytic += models::impact_chain_impact_loss(params, ev.state_before, ev.guard);
       simulated += models::impact_chain_energy(params, ev.state_before) -
                    models::impact_chain_energy(params, ev.state_after);
       ++impacts;
@@ -278,14 +265,14 @@ ClaimDefinition rimless_basin_lo_claim() {
   c.unit = "rad/s";
   c.tolerance = 0.0;  // replaced by the rule below
   c.tolerance_rule = [](const Scenario& s) {
-    return basin_line_step(s) / rimless_wheel_basin_lo(models::rimless_wheel_params(s.parameters));
+    return basin_line_step(s) / models::rimless_wheel_basin_lower_speed(models::rimless_wheel_params(s.parameters));
   };
   c.reference = [](const Scenario& s) {
-    return rimless_wheel_basin_lo(models::rimless_wheel_params(s.parameters));
+    return models::rimless_wheel_basin_lower_speed(models::rimless_wheel_params(s.parameters));
   };
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
     const Scenario& s = run.scenario;
-    r.paper = rimless_wheel_basin_lo(models::rimless_wheel_params(s.parameters));
+    r.paper = models::rimless_wheel_basin_lower_speed(models::rimless_wheel_params(s.parameters));
     const double step = basin_line_step(s);
     r.note =
         "analytic bound ω⁻ > √(2 (g/l)(1 − cos(γ − α))) / cos 2α (the wheel gets over the top after the "
@@ -311,23 +298,6 @@ ClaimDefinition rimless_basin_lo_claim() {
 }
 
 }  // namespace
-
-std::string_view to_string(Verdict verdict) {
-  switch (verdict) {
-    case Verdict::kReproduced:
-      return "reproduced";
-    case Verdict::kDiffers:
-      return "differs";
-    case Verdict::kNotComputed:
-      return "not-computed";
-  }
-  return "?";
-}
-
-std::optional<double> ClaimResult::relative_difference() const {
-  if (!paper || !stride || *paper == 0.0) return std::nullopt;
-  return (*stride - *paper) / std::abs(*paper);
-}
 
 const std::vector<ClaimDefinition>& claim_registry() {
   static const std::vector<ClaimDefinition> registry = [] {
@@ -413,25 +383,6 @@ void write_claims_json(const std::vector<ClaimResult>& results, const std::files
   json.end_array();
   out.close();
   if (!out) throw RuntimeFailure("error while writing " + path.string());
-}
-
-ClaimResult make_claim(const std::string& id, const std::string& scenario, const std::string& description,
-                       std::optional<double> paper, std::optional<double> stride, const std::string& unit,
-                       double tolerance, std::string note) {
-  ClaimResult c;
-  c.id = id;
-  c.scenario = scenario;
-  c.description = description;
-  c.paper = paper;
-  c.stride = stride;
-  c.unit = unit;
-  c.tolerance = tolerance;
-  c.note = std::move(note);
-  const auto rel = c.relative_difference();
-  c.verdict = !stride || !paper                    ? Verdict::kNotComputed
-              : rel && std::abs(*rel) <= tolerance ? Verdict::kReproduced
-                                                   : Verdict::kDiffers;
-  return c;
 }
 
 }  // namespace stride::cli

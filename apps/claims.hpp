@@ -12,41 +12,16 @@
 #include <vector>
 
 #include "run.hpp"
+#include "stride/studies/claim.hpp"
 
 namespace stride::cli {
 
-/// Outcome of one claim.
-enum class Verdict {
-  kReproduced,   ///< within tolerance (or the one-sided condition holds)
-  kDiffers,      ///< computed, outside tolerance
-  kNotComputed,  ///< the run failed or produced too little to compute the quantity
-};
-
-/// "reproduced", "differs", "not-computed".
-std::string_view to_string(Verdict verdict);
-
-/// A checked claim, as written to claims.json.
-struct ClaimResult {
-  std::string id;
-  std::string scenario;          ///< the scenario whose run fed the claim
-  std::string description;       ///< the quantity, for people
-  std::optional<double> paper;   ///< reference value
-  std::optional<double> stride;  ///< our value; empty when not computed
-  std::string unit;
-  double tolerance = 0.0;  ///< relative tolerance fixed in code
-  Verdict verdict = Verdict::kNotComputed;
-  std::string note;
-
-  /// (stride − paper) / |paper| when both exist and paper ≠ 0.
-  [[nodiscard]] std::optional<double> relative_difference() const;
-};
-
-/// A claim computed outside the registry (a study): fills the fields and decides the verdict by
-/// the relative tolerance — kReproduced when |(stride − paper)/paper| ≤ tolerance, kDiffers
-/// otherwise, kNotComputed when either value is missing.
-ClaimResult make_claim(const std::string& id, const std::string& scenario, const std::string& description,
-                       std::optional<double> paper, std::optional<double> stride, const std::string& unit,
-                       double tolerance, std::string note);
+using studies::Claim;
+using studies::make_claim;
+using studies::to_string;
+using studies::Verdict;
+/// A checked claim, as written to claims.json (studies/claim.hpp).
+using ClaimResult = studies::Claim;
 
 /// A claim of the registry.
 struct ClaimDefinition {

@@ -6,7 +6,6 @@
 
 #include "analysis_commands.hpp"
 #include "error.hpp"
-#include "json.hpp"
 
 namespace stride::cli {
 
@@ -17,43 +16,35 @@ StabilityRecord analyse_stability(const Scenario& s, const std::filesystem::path
     rec.error = "the scenario has no [analysis] table";
     return rec;
   }
-  try {
-    analysis::OrbitOptions options = s.analysis->orbit;
-    options.both_methods = true;  // as `stride floquet`
-    rec.orbit = solve_orbit(s, options);
-  } catch (const std::exception& e) {
-    rec.error = "periodic-orbit search failed: " + one_line(e.what());
-    return rec;
+  std::optional<BasinJob> job;
+  studies::StabilityOptions options;
+  options.poincare = poincare_options(s);
+  options.orbit = s.analysis->orbit;
+  if (s.basin) {
+    try {
+      job = make_basin_job(s, out_dir);
+      options.basin = job->options;
+    } catch (const std::exception& e) {
+      rec.basin_error = one_line(e.what());
+    }
   }
-  if (!rec.orbit.converged) {
-    rec.error = "no periodic orbit: " + one_line(rec.orbit.reason);
-    return rec;
-  }
-  rec.monodromy_variational = monodromy_by(s, rec.orbit, analysis::JacobianMethod::kVariational);
-  rec.monodromy_finite_differences = monodromy_by(s, rec.orbit, analysis::JacobianMethod::kFiniteDifferences);
-  if (rec.monodromy_variational.size() > 0)
-    rec.floquet_variational = analysis::floquet_analysis(rec.monodromy_variational);
-  if (rec.monodromy_finite_differences.size() > 0)
-    rec.floquet_finite_differences = analysis::floquet_analysis(rec.monodromy_finite_differences);
-
-  if (!s.basin) return rec;
   const std::filesystem::path png = out_dir / (s.name + "_basin.png");
   std::error_code ec;
   std::filesystem::remove(png, ec);  // never a stale figure next to new numbers
   try {
-    const BasinJob job = make_basin_job(s, out_dir);
-    rec.basin = compute_basin(job, rec.orbit);
-    rec.basin_figure_note = write_basin_files(job, rec.orbit, *rec.basin, 1, /*timings=*/false, python);
+    static_cast<studies::StabilityResult&>(rec) =
+        studies::analyse_stability(s.instance.system, s.analysis->section, s.analysis->guess, options);
+  } catch (const std::invalid_argument& e) {
+    rec.error = "periodic-orbit search failed: " + one_line(e.what());
+    return rec;
+  }
+  if (!rec.ok() || !rec.basin) return rec;
+  try {
+    rec.basin_figure_note = write_basin_files(*job, rec.orbit, *rec.basin, 1, /*timings=*/false, python);
     if (rec.basin_figure_note.empty() && std::filesystem::is_regular_file(png, ec))
       rec.basin_figure = png.filename().string();
-  } catch (const RuntimeFailure& e) {
-    if (!rec.basin)
-      rec.basin_error = one_line(e.what());
-    else
-      rec.basin_figure_note = one_line(e.what());
   } catch (const std::exception& e) {
-    rec.basin.reset();
-    rec.basin_error = one_line(e.what());
+    rec.basin_figure_note = one_line(e.what());
   }
   return rec;
 }

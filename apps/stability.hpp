@@ -14,26 +14,15 @@
 #include "stride/analysis/basin.hpp"
 #include "stride/analysis/monodromy.hpp"
 #include "stride/analysis/periodic_orbit.hpp"
+#include "stride/studies/stability.hpp"
 
 namespace stride::cli {
 
-/// What the stability analysis of one scenario produced.
-struct StabilityRecord {
-  /// Non-empty when the analysis could not be done (an exception, or Newton did not converge:
-  /// then `orbit` holds the failed iteration); one line.
-  std::string error;
-  analysis::PeriodicOrbit orbit;                ///< found with both_methods (monodromy by both methods)
-  hybrid::Matrix monodromy_variational;         ///< ∂P/∂z, variational equations + saltation
-  hybrid::Matrix monodromy_finite_differences;  ///< ∂P/∂z, central differences of P
-  analysis::FloquetAnalysis floquet_variational;
-  analysis::FloquetAnalysis floquet_finite_differences;
-  std::optional<analysis::BasinResult> basin;  ///< when the scenario has [basin] and it ran
-  std::string basin_error;                     ///< why `basin` is empty (scenario has [basin])
+/// What the stability analysis of one scenario produced: the pipeline's result
+/// (studies/stability.hpp) plus the basin figure written next to it.
+struct StabilityRecord : studies::StabilityResult {
   std::string basin_figure;       ///< file name of the basin PNG in the output directory, if rendered
   std::string basin_figure_note;  ///< why the figure was skipped
-
-  /// True when the orbit converged (the multipliers and the basin are meaningful).
-  [[nodiscard]] bool ok() const { return error.empty() && orbit.converged; }
 };
 
 /// Runs the stability analysis of `scenario` (which must have [analysis]) and writes the basin's

@@ -1,9 +1,10 @@
 #pragma once
 /// \file study.hpp
-/// Paper studies of `stride report`: computations that need more than one simulation (a gait
-/// design, closed-form formulas, periodic orbits, basins) and produce a section of report.md and
-/// claims of their own. A scenario asks for one with a [study] table (name = "..." plus the
-/// study's numeric options); the report runs it after the scenario's simulation.
+/// Paper studies in `stride report`. A scenario asks for one with a [study] table (name = "..."
+/// plus the study's options); the study itself lives in Stride::studies (options in, result out)
+/// and this layer only reads its options from the scenario, calls it, and renders the result:
+/// a Markdown section, claims, and one figure drawn from a JSON data file by a matplotlib script
+/// (the same path for every study: render_study_figure).
 
 #include <filesystem>
 #include <functional>
@@ -11,8 +12,13 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "claims.hpp"
 #include "run.hpp"
+#include "stride/studies/hzd_study.hpp"
+#include "stride/studies/solver.hpp"
+#include "stride/studies/visser_study.hpp"
 
 namespace stride::cli {
 
@@ -22,6 +28,9 @@ struct StudyOutput {
   std::vector<ClaimResult> claims;  ///< in claims.json after the registry's claims
   std::string error;                ///< non-empty: the study failed (the section says why)
   std::string summary;              ///< one line for the progress output
+  nlohmann::json figure_data;       ///< written to <figure_base>.json
+  std::string figure_base;          ///< file name stem of the figure's data and PNG
+  std::string figure_script;        ///< scripts/<figure_script> <base>.json <base>.png
 };
 
 /// Where a study may write its files.
@@ -39,10 +48,10 @@ struct StudyInfo {
   std::string models;                                   ///< which models it applies to, for messages
   std::function<bool(std::string_view model)> accepts;  ///< true for the models it applies to
   models::ParameterSet defaults;                        ///< every option with its default
-  /// Checks option values when the scenario is loaded (may be empty); throws
-  /// std::invalid_argument with a message naming the option.
+  std::vector<models::FieldInfo> fields;                ///< the options as declared (for listings)
+  /// Checks option values when the scenario is loaded; throws std::invalid_argument naming the option.
   std::function<void(const models::ParameterSet& options)> validate;
-  /// Runs the study; exceptions are caught by `run_study` and reported as the study's error.
+  /// Runs the study and renders it; exceptions are caught by `run_study` and reported.
   std::function<StudyOutput(const StudyContext& context, const models::ParameterSet& options)> run;
 };
 
@@ -53,19 +62,37 @@ const StudyInfo* find_study(std::string_view name);
 /// The known study names, comma separated.
 std::string known_studies();
 
-/// Renders a study's figure: removes an old `<base>.png` in the report directory, then runs
-/// scripts/<script> <base>.json <base>.png. Returns "" on success, else why it was skipped.
-std::string render_study_figure(const StudyContext& context, std::string_view script,
-                                const std::string& base);
+/// Writes `out.figure_data` to <out_dir>/<figure_base>.json and runs scripts/<figure_script> on it
+/// to make <figure_base>.png (an old PNG is removed first). Returns "" on success, else why the
+/// figure was skipped.
+std::string render_study_figure(const StudyContext& context, const StudyOutput& out);
+/// The Markdown image line of the figure, or "Figure skipped: <note>".
+std::string figure_markdown(const StudyOutput& out, const std::string& note, const std::string& caption);
+
+/// JSON helpers of the figure data: non-finite numbers and empty optionals become null.
+nlohmann::json json_number(double value);
+nlohmann::json json_number(std::optional<double> value);
+nlohmann::json json_vector(const hybrid::Vector& values);
+nlohmann::json json_vector(const std::vector<double>& values);
+/// A basin slice as {height_star, speed_star, height[], speed[], outcome[]}.
+nlohmann::json slice_json(const studies::Slice& slice);
+/// "orbit: rtol 1e-11, atol 1e-12 (study option); basin: ..." of a study's solver uses.
+std::string solver_uses_text(const std::vector<studies::SolverUse>& uses);
 
 /// Runs the scenario's study (it must have one). Never throws for a failing computation: the
 /// exception's message becomes `StudyOutput::error` and a section saying so.
 StudyOutput run_study(const StudyContext& context);
 
-/// The HZD cross-check study (hzd_study.cpp).
+/// The HZD cross-check study and its renderer (render_hzd.cpp).
 StudyInfo hzd_study_info();
+StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOptions& options,
+                             const studies::HzdStudyResult& result);
 
-/// The Visser SLIP / V-SLIP study (visser_study.cpp).
+/// The Visser SLIP / V-SLIP study and its renderers (render_vslip.cpp, render_swing.cpp).
 StudyInfo visser_study_info();
+StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStudyInput& input,
+                               const studies::VisserOptions& options, const studies::VslipStudyResult& result);
+StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOptions& options,
+                               const studies::SwingStudyResult& result);
 
 }  // namespace stride::cli

@@ -3,7 +3,7 @@
 
 Usage: /usr/bin/python3 scripts/plot_hzd.py HZD.json OUT.png
 
-Called by `stride report` (the "hzd" study, apps/hzd_study.cpp) after it has written
+Called by `stride report` (the "hzd" study, studies/hzd_study.hpp) after it has written
 <scenario>_hzd.json. Draws two panels:
 
 - left: the zero-dynamics potential V0(θ) (Bauer2016 eq. (56), n_θ = 401 trapezoidal) and the

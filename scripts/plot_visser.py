@@ -3,7 +3,7 @@
 
 Usage: /usr/bin/python3 scripts/plot_visser.py VISSER.json OUT.png
 
-Called by `stride report` (the "visser" study, apps/visser_study.cpp) after it has written
+Called by `stride report` (the "visser" study, studies/visser_study.hpp) after it has written
 <scenario>_visser.json. Draws nine panels (Visser, Stramigioli & Carloni, figures in brackets):
 
 - the error functions h1 = q2*(q1) − q2 and h2 = q̇1*(q1) − q̇1 over time from the perturbed start

@@ -11,7 +11,8 @@ add_library(stride_studies
   src/visser_vslip.cpp
   src/visser_swing.cpp
   src/visser_sweeps.cpp
-  src/visser_options.cpp)
+  src/visser_options.cpp
+  src/study_options.cpp)
 add_library(Stride::studies ALIAS stride_studies)
 set_target_properties(stride_studies PROPERTIES EXPORT_NAME studies OUTPUT_NAME stride_studies)
 target_include_directories(stride_studies PUBLIC

@@ -103,4 +103,9 @@ double impact_chain_energy(const ImpactChainParams& p, hybrid::VecRef x) {
   return energy;
 }
 
+double impact_chain_impact_loss(const ImpactChainParams& p, hybrid::VecRef x, int i) {
+  const double dv = x[2 * i + 1] - x[2 * i + 3];
+  return 0.25 * p.mass * (1.0 - p.restitution * p.restitution) * dv * dv;
+}
+
 }  // namespace stride::models

@@ -72,4 +72,9 @@ double rimless_wheel_multiplier(const RimlessWheelParams& p) {
   return c * c;
 }
 
+double rimless_wheel_basin_lower_speed(const RimlessWheelParams& p) {
+  const double alpha = p.half_angle();
+  return std::sqrt(2.0 * (p.gravity / p.length) * (1.0 - std::cos(p.slope - alpha))) / std::cos(2.0 * alpha);
+}
+
 }  // namespace stride::models

@@ -34,4 +34,9 @@ hybrid::Vector impact_chain_initial_state(const ImpactChainParams& params);
 /// Total mechanical energy (kinetic + anchor and coupling springs) [J].
 double impact_chain_energy(const ImpactChainParams& params, hybrid::VecRef x);
 
+/// The analytic energy lost in the impact of balls i and i + 1 of equal mass m with restitution e
+/// at the pre-impact state x⁻: m(1 − e²)/4 (v_i⁻ − v_{i+1}⁻)² [J]. Guard i of mode "chain" is
+/// contact_i, so an event's guard index is the contact i.
+double impact_chain_impact_loss(const ImpactChainParams& params, hybrid::VecRef x_minus, int contact);
+
 }  // namespace stride::models

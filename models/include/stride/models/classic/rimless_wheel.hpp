@@ -30,5 +30,9 @@ double rimless_wheel_step(const RimlessWheelParams& params, double pre_impact_sp
 double rimless_wheel_fixed_point(const RimlessWheelParams& params);
 /// Its derivative at the fixed point, the Floquet multiplier: cos²(2α).
 double rimless_wheel_multiplier(const RimlessWheelParams& params);
+/// The analytic lower end of the basin along the pre-impact speed: the wheel gets over the top
+/// after the impact iff its post-impact kinetic energy exceeds the rise from γ − α to the
+/// vertical, cos²(2α) ω⁻² > 2 (g/l)(1 − cos(γ − α)); returns that ω⁻.
+double rimless_wheel_basin_lower_speed(const RimlessWheelParams& params);
 
 }  // namespace stride::models

@@ -1,0 +1,21 @@
+#pragma once
+/// \file study_options.hpp
+/// The scalar options of each study declared once (models::ParameterSchema): the [study] table
+/// of a scenario is read through these, `stride models` lists them, and their defaults are the
+/// options structs' default member values. Tolerance overrides appear as <name>_rtol and
+/// <name>_atol (0: the scenario's [solver]).
+
+#include "stride/models/parameters.hpp"
+#include "stride/studies/hzd_study.hpp"
+#include "stride/studies/visser_study.hpp"
+
+namespace stride::studies {
+
+/// [study] name = "hzd": basin_points, basin_lower, basin_upper, basin_steps, basin_tolerance,
+/// orbit_rtol/atol, basin_rtol/atol, orbit_newton_tolerance, threads.
+const models::ParameterSchema<HzdStudyOptions>& hzd_study_schema();
+
+/// [study] name = "visser": every scalar of VisserOptions.
+const models::ParameterSchema<VisserOptions>& visser_study_schema();
+
+}  // namespace stride::studies
