@@ -58,3 +58,5 @@ if(STRIDE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# GCC 12 false positive on Eigen's empty vector in copied option structs (see studies/CMakeLists.txt).
+set_source_files_properties(study_registry.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "claims.hpp"
+#include "stride/models/parameters.hpp"
 #include "run.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/solver.hpp"

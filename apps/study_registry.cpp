@@ -20,7 +20,7 @@ StudyInfo describe(std::string name, std::string description, std::string model_
   info.accepts = std::move(accepts);
   info.defaults = schema.defaults();
   info.fields = schema.fields();
-  info.validate = [&schema](const models::ParameterSet& o) { schema.read(o).validate(); };
+  info.validate = [&schema](const models::ParameterSet& o) { schema.read(o).validate_settings(); };
   return info;
 }
 

@@ -24,3 +24,6 @@ install(TARGETS stride_studies EXPORT StrideTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# GCC 12 reports Eigen's empty atol_vector inside a default-constructed SimulatorOptions as
+# maybe-uninitialized when the schema copies option structs (a false positive, GCC bug 105562).
+set_source_files_properties(src/study_options.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -170,9 +170,13 @@ std::string HzdBasinSample::label() const {
 }
 
 void HzdStudyOptions::validate() const {
+  if (robot.empty()) throw std::invalid_argument("[study] hzd: no robot");
+  if (!model.walker) throw std::invalid_argument("[study] hzd: no walker");
+  validate_settings();
+}
+
+void HzdStudyOptions::validate_settings() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("[study] hzd: " + what); };
-  if (robot.empty()) fail("no robot");
-  if (!model.walker) fail("no walker");
   solver.validate();
   orbit_tolerances.validate("[study] hzd: orbit tolerances");
   basin_tolerances.validate("[study] hzd: basin tolerances");

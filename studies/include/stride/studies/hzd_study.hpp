@@ -47,7 +47,10 @@ struct HzdStudyOptions {
   /// `run_sample_dt` seconds; may be null.
   const hybrid::SimulationResult* run = nullptr;
   double run_sample_dt = 0.01;
+  /// The checks of the scalar settings alone (at scenario load, before the walker exists).
   /// \throws std::invalid_argument naming the offending option.
+  void validate_settings() const;
+  /// validate_settings plus the walker and the robot name.
   void validate() const;
 };
 

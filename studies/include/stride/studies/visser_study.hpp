@@ -76,6 +76,8 @@ struct VisserOptions {
   int threads = 0;  ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.
   void validate() const;
+  /// The same checks (every option is a setting), for symmetry with HzdStudyOptions.
+  void validate_settings() const { validate(); }
 };
 
 /// The scenario-side input of run_vslip_study.
