@@ -60,7 +60,8 @@ Leg leg_of(const SwingModel& m) {
 void check_single(const Leg& g, Eigen::Index n, const char* what) {
   if (n != g.dim && n != g.dim + slip::kAuditStates)
     throw std::invalid_argument(std::string(what) + ": expected " + std::to_string(g.dim) + " or " +
-                                std::to_string(g.dim + slip::kAuditStates) + " entries, got " + std::to_string(n));
+                                std::to_string(g.dim + slip::kAuditStates) + " entries, got " +
+                                std::to_string(n));
 }
 
 /// The joint velocities (q̇1, q̇2, q̇3, q̇4) of a single-support state (q̇4 = 0 for feet), and the
@@ -91,7 +92,7 @@ Velocities<T> velocities_t(const Leg& g, const VectorT<T>& y) {
     // Then p3 = m_f q4 e_t·ṡ, p4 = −m_f e_r·ṡ and (p1, p2) = m_h u + m_f ṡ, which inverts in closed form.
     const T q4 = y[3];
     const T st = y[6] / (g.foot_mass * q4);  // e_t·ṡ
-    const T sr = -y[7] / g.foot_mass;         // e_r·ṡ
+    const T sr = -y[7] / g.foot_mass;        // e_r·ṡ
     v.foot1 = st * s3 + sr * c3;
     v.foot2 = -st * c3 + sr * s3;
     v.qd1 = (y[4] - g.foot_mass * v.foot1) / g.hip_mass;
@@ -182,30 +183,10 @@ hybrid::HybridSystem with_lift_off_velocity(const hybrid::HybridSystem& system, 
   return hybrid::HybridSystem(std::move(modes));
 }
 
-/// `m` with its lift-off map replaced by Φ_f ∘ (printed map): systems, map, start and walk.
-SwingModel with_lift_off_velocity(const SwingModel& m, double f) {
-  const Leg g = leg_of(m);
-  SwingModel r = m;
-  r.plain = std::make_shared<const hybrid::HybridSystem>(with_lift_off_velocity(*m.plain, g, f, false));
-  r.audited = std::make_shared<const hybrid::HybridSystem>(with_lift_off_velocity(*m.audited, g, f, false));
-  r.lift_off = [printed = m.lift_off, g, f](const Vector& x) { return replace_swing_rate(g, f, printed(x)); };
-  r.reference_start = replace_swing_rate(g, f, m.reference_start);
-  // The walk of walk_vslip_feet / walk_vslip_knees (the audited system with a terminal lift-off)
-  // on the modified system.
-  const auto walker =
-      std::make_shared<const hybrid::HybridSystem>(with_lift_off_velocity(*m.audited, g, f, true));
-  r.walk = [walker, energy = m.energy, total = m.total_mass, gravity = m.gravity](
-               const Vector& x0, int steps, const hybrid::SimulatorOptions& so) {
-    return slip::walk_steps(
-        *walker, x0, steps, so, [energy](const Eigen::VectorXd& x) { return energy(slip::kSwingSingle, x); },
-        total, gravity);
-  };
-  return r;
-}
-
 /// Orbit on the lift-off section and the walk on it (from the reference's lift-off without one).
 SweepRow sweep_row(const SwingModel& m, double setting, const VisserOptions& o,
-                   const hybrid::SimulatorOptions& orbit_solver, const hybrid::SimulatorOptions& walk_solver) {
+                   const hybrid::SimulatorOptions& orbit_solver,
+                   const hybrid::SimulatorOptions& walk_solver) {
   SweepRow row;
   row.setting = setting;
   const analysis::PeriodicOrbit orbit = swing_orbit(m, orbit_solver);
@@ -230,34 +211,61 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
+SwingModel with_liftoff_swing_velocity(const SwingModel& m, double f) {
+  if (!std::isfinite(f))
+    throw std::invalid_argument("with_liftoff_swing_velocity: the factor must be finite");
+  const Leg g = leg_of(m);
+  SwingModel r = m;
+  r.plain = std::make_shared<const hybrid::HybridSystem>(with_lift_off_velocity(*m.plain, g, f, false));
+  r.audited = std::make_shared<const hybrid::HybridSystem>(with_lift_off_velocity(*m.audited, g, f, false));
+  r.lift_off = [printed = m.lift_off, g, f](const Vector& x) { return replace_swing_rate(g, f, printed(x)); };
+  r.reference_start = replace_swing_rate(g, f, m.reference_start);
+  // The walk of walk_vslip_feet / walk_vslip_knees (the audited system with a terminal lift-off)
+  // on the modified system.
+  const auto walker =
+      std::make_shared<const hybrid::HybridSystem>(with_lift_off_velocity(*m.audited, g, f, true));
+  r.walk = [walker, energy = m.energy, total = m.total_mass, gravity = m.gravity](
+               const Vector& x0, int steps, const hybrid::SimulatorOptions& so) {
+    return slip::walk_steps(
+        *walker, x0, steps, so, [energy](const Eigen::VectorXd& x) { return energy(slip::kSwingSingle, x); },
+        total, gravity);
+  };
+  // The terrain response builds its own (printed) systems from the parameters: not available here.
+  r.step_response = nullptr;
+  return r;
+}
+
 double swing_leg_velocity(const SwingModel& m, const Vector& x) {
   const Leg g = leg_of(m);
   check_single(g, x.size(), "swing_leg_velocity");
   return velocities_t<double>(g, x).qd3;
 }
 
-std::vector<SweepRow> sweep_swing_time(const SwingStudyInput& in, const VisserOptions& o, SolverLog& solvers) {
+std::vector<SweepRow> sweep_swing_time(const SwingStudyInput& in, const VisserOptions& o,
+                                       SolverLog& solvers) {
   std::vector<SweepRow> rows;
   for (const double t_swing : o.swing_time_sweep) {
     slip::HipReference ref = in.reference;  // same gait and step length
     ref.single_support_time = t_swing;
     const SwingModel m = make_swing_model(in.kind, in.params, ref);
-    rows.push_back(sweep_row(m, t_swing, o, solvers.options("sweep T_swing"), solvers.options("sweep walks")));
+    rows.push_back(
+        sweep_row(m, t_swing, o, solvers.options("sweep T_swing"), solvers.options("sweep walks")));
   }
   return rows;
 }
 
-std::vector<SweepRow> sweep_liftoff_velocity(const SwingModel& m, const VisserOptions& o, SolverLog& solvers) {
+std::vector<SweepRow> sweep_liftoff_velocity(const SwingModel& m, const VisserOptions& o,
+                                             SolverLog& solvers) {
   std::vector<SweepRow> rows;
   for (const double f : o.swing_velocity_sweep) {
-    if (!std::isfinite(f)) throw std::invalid_argument("swing_velocity_sweep: factors must be finite");
-    rows.push_back(sweep_row(with_lift_off_velocity(m, f), f, o, solvers.options("sweep lift-off velocity"),
-                             solvers.options("sweep walks")));
+    rows.push_back(sweep_row(with_liftoff_swing_velocity(m, f), f, o,
+                             solvers.options("sweep lift-off velocity"), solvers.options("sweep walks")));
   }
   return rows;
 }
 
-LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserOptions& o, SolverLog& solvers) {
+LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserOptions& o,
+                                        SolverLog& solvers) {
   const SwingModel m = make_swing_model(in.kind, in.params, in.reference);
   const Leg leg = leg_of(m);
   std::vector<hybrid::Mode> modes = m.audited->modes();
@@ -275,6 +283,7 @@ LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserO
   x.head(m.reference_start.size()) = m.reference_start;
   double t = 0.0;
   LiteralTouchdown out;
+  std::string stop_reason;
   for (int k = 0; k < o.cot_steps; ++k) {
     const hybrid::SimulationResult r = sim.run(ss, t, x, t + 20.0);
     const auto& ev = r.trajectory.events;
@@ -297,7 +306,9 @@ LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserO
     }
     out.step = k;
     out.time = r.final_time;
-    if (r.status.reason == hybrid::StopReason::kTerminalEvent && !ev.empty()) out.guard = ev.back().guard_name;
+    stop_reason = std::string(hybrid::to_string(r.status.reason));
+    if (r.status.reason == hybrid::StopReason::kTerminalEvent && !ev.empty())
+      out.guard = ev.back().guard_name;
     out.falls = is_failure_guard(out.guard);
     break;
   }
@@ -305,14 +316,16 @@ LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserO
   if (out.step < 0) {
     s << "walks all " << out.steps << " steps";
   } else if (out.falls) {
-    s << "falls at step " << out.step << ": guard '" << out.guard << "' at t = " << fixed(out.time, 3) << " s";
+    s << "falls at step " << out.step << ": guard '" << out.guard << "' at t = " << fixed(out.time, 3)
+      << " s";
   } else {
-    s << "stops at step " << out.step << " at t = " << fixed(out.time, 3) << " s (not at a failure guard)";
+    s << "stops at step " << out.step << " at t = " << fixed(out.time, 3) << " s (" << stop_reason
+      << (out.guard.empty() ? std::string() : ", guard '" + out.guard + "'") << "; not a failure guard)";
   }
   if (!std::isnan(out.first_touchdown_time))
-    s << "; first touchdown " << fixed(out.first_touchdown_time, 3) << " s after the lift-off at q3 = "
-      << fixed(out.first_touchdown_angle * 180.0 / std::numbers::pi, 1) << " deg, foot "
-      << (out.first_touchdown_foot_velocity > 0.0 ? "rising" : "falling") << " at "
+    s << "; first touchdown " << fixed(out.first_touchdown_time, 3)
+      << " s after the lift-off at q3 = " << fixed(out.first_touchdown_angle * 180.0 / std::numbers::pi, 1)
+      << " deg, foot " << (out.first_touchdown_foot_velocity > 0.0 ? "rising" : "falling") << " at "
       << fixed(std::abs(out.first_touchdown_foot_velocity), 3) << " m/s";
   out.outcome = s.str();
   return out;

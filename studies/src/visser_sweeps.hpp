@@ -25,7 +25,8 @@ double swing_leg_velocity(const SwingModel& m, const hybrid::Vector& x);
 /// For each T_swing of options.swing_time_sweep: the model of `in` with that single-support
 /// time, its closed-loop orbit on the lift-off section and the walk of options.cot_steps steps on
 /// it (from the reference's lift-off when no orbit is found): speed, CoT, max |λ|.
-std::vector<SweepRow> sweep_swing_time(const SwingStudyInput& in, const VisserOptions& options, SolverLog& solvers);
+std::vector<SweepRow> sweep_swing_time(const SwingStudyInput& in, const VisserOptions& options,
+                                       SolverLog& solvers);
 
 /// For each factor of options.swing_velocity_sweep: the lift-off map with the swing leg's
 /// velocity just after lift-off replaced by factor × the printed map's value (factor 1 is the
@@ -38,7 +39,16 @@ std::vector<SweepRow> sweep_swing_time(const SwingStudyInput& in, const VisserOp
 /// energy audit still closes. The reset Jacobian is the chain rule DΦ_f(R(x)) · ∂R/∂x (DΦ_f by
 /// forward AD), so the variational monodromy stays exact. f = 1 gives Δ = 0 and DΦ = I exactly,
 /// i.e. the printed model bit for bit.
-std::vector<SweepRow> sweep_liftoff_velocity(const SwingModel& m, const VisserOptions& options, SolverLog& solvers);
+std::vector<SweepRow> sweep_liftoff_velocity(const SwingModel& m, const VisserOptions& options,
+                                             SolverLog& solvers);
+
+/// `m` with its lift-off map replaced by Φ_f ∘ (printed map) as described at
+/// sweep_liftoff_velocity: `plain` and `audited` systems, `lift_off`, `reference_start` and
+/// `walk` (walk_steps on the audited system with a terminal lift-off, as walk_vslip_feet /
+/// walk_vslip_knees do); `step_response` is left empty (it would build the printed systems).
+/// Factor 1 returns the printed model bit for bit.
+/// \throws std::invalid_argument for a non-finite factor or a model without the lift-off guard.
+SwingModel with_liftoff_swing_velocity(const SwingModel& m, double factor);
 
 /// The walk from the reference's lift-off under the literal touchdown rule of footnote 3.
 ///
@@ -49,11 +59,11 @@ std::vector<SweepRow> sweep_liftoff_velocity(const SwingModel& m, const VisserOp
 /// same system with that guard's crossing direction set to Crossing::kEither (same function,
 /// gradient and reset; in every single-support mode, so for knees also "single_support_hold").
 struct LiteralTouchdown {
-  bool falls = false;   ///< the walk ended at a failure guard (fall, flight, front_lift_off)
-  std::string outcome;  ///< e.g. "falls at step 1: guard 'fall' at t = 0.41 s"
-  int steps = 0;        ///< lift-off to lift-off steps completed
-  int step = -1;        ///< index of the step that ended the walk (-1: all steps walked)
-  std::string guard;    ///< the guard that ended it (empty: not a terminal guard)
+  bool falls = false;          ///< the walk ended at a failure guard (fall, flight, front_lift_off)
+  std::string outcome;         ///< e.g. "falls at step 1: guard 'fall' at t = 0.41 s"
+  int steps = 0;               ///< lift-off to lift-off steps completed
+  int step = -1;               ///< index of the step that ended the walk (-1: all steps walked)
+  std::string guard;           ///< the guard that ended it (empty: not a terminal guard)
   double time = std::nan("");  ///< when [s]
   /// The first touchdown of the walk: time since the lift-off [s], swing angle q3 [rad] and the
   /// swing foot's vertical velocity [m/s] (> 0: emerging from the floor).
@@ -61,6 +71,7 @@ struct LiteralTouchdown {
   double first_touchdown_angle = std::nan("");
   double first_touchdown_foot_velocity = std::nan("");
 };
-LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserOptions& options, SolverLog& solvers);
+LiteralTouchdown literal_touchdown_walk(const SwingStudyInput& in, const VisserOptions& options,
+                                        SolverLog& solvers);
 
 }  // namespace stride::studies
