@@ -106,7 +106,7 @@ SwingFigure sample_figure(const SwingModel& m, const hybrid::SimulationResult& f
   f.h.assign(4, Vector(n));
   const double h0 = m.energy(slip::kSwingSingle, in.initial_state);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double ts = t0 + (t1 - t0) * static_cast<double>(i) / static_cast<double>(samples);
+    const double ts = std::min(t1, t0 + (t1 - t0) * static_cast<double>(i) / static_cast<double>(samples));
     const hybrid::Segment& sg = fr.trajectory.segments[static_cast<std::size_t>(fr.trajectory.segment_at(ts))];
     const Vector x = sg.sample(ts);
     const std::string mode = m.audited->mode(sg.mode).name;
