@@ -1,30 +1,19 @@
 #include "stride/models/control/hzd_closed_form.hpp"
 
 #include <algorithm>
-#include <array>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace stride::models::control {
 namespace {
 
-// Gauss-Kronrod 7-15 nodes and weights on [−1, 1] (QUADPACK qk15). Odd-index nodes are the
-// Gauss-Legendre 7-point nodes.
-constexpr std::array<double, 8> kXgk = {
-    0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-    0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-    0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-    0.207784955007898467600689403773245, 0.0};
-constexpr std::array<double, 8> kWgk = {
-    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-    0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-constexpr std::array<double, 4> kWg = {
-    0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-    0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
-
+/// One Gauss-Kronrod 7-15 panel (Kronrod 1965; QUADPACK qk15) from Boost.Math: the
+/// non-adaptive rule (max_depth 0) of boost::math::quadrature::gauss_kronrod<double, 15> applied on
+/// [−1, 1] to f mapped from [a, b] (a > b allowed), so Boost's error is |K15 − G7| on [−1, 1]
+/// (floored at 2 ε |K15|), scaled here by |b − a|/2 like the integral.
 struct PanelResult {
   double kronrod;
   double error;
@@ -33,23 +22,25 @@ struct PanelResult {
 PanelResult gauss_kronrod_15(const ScalarFunction& f, double a, double b) {
   const double center = 0.5 * (a + b);
   const double half = 0.5 * (b - a);
-  const double fc = f(center);
-  double kronrod = kWgk[7] * fc;
-  double gauss = kWg[3] * fc;
-  for (int j = 0; j < 7; ++j) {
-    const double dx = half * kXgk[j];
-    const double fsum = f(center - dx) + f(center + dx);
-    kronrod += kWgk[j] * fsum;
-    if (j % 2 == 1) gauss += kWg[j / 2] * fsum;
-  }
-  return {kronrod * half, std::abs((kronrod - gauss) * half)};
+  double error = 0.0;
+  const double kronrod = boost::math::quadrature::gauss_kronrod<double, 15>::integrate(
+      [&](double x) { return f(center + half * x); }, -1.0, 1.0, 0, 0.0, &error);
+  return {kronrod * half, error * std::abs(half)};
 }
 
-// Recursive bisection until the Kronrod-Gauss difference meets the tolerance.
+// Recursive bisection until the Kronrod-Gauss difference meets max(abs_tol, rel_tol·|K15|), the
+// absolute part halved with each level, to at most `depth` levels. Not Boost's adaptive
+// gauss_kronrod::integrate: that one has a relative tolerance only (its absolute budget is
+// tol·|I| of the whole interval), does not say whether max_depth was reached (our `converged`),
+// and in Boost 1.74 compares the [−1, 1] error estimate of a sub-panel with the sub-panel's
+// scaled integral. The rule is Boost's; this driver keeps PotentialOptions' semantics.
 double adaptive_panel(const ScalarFunction& f, double a, double b, double abs_tol, double rel_tol, int depth,
                       bool* converged, double* error_sum) {
   const PanelResult r = gauss_kronrod_15(f, a, b);
-  const double target = std::max(abs_tol, rel_tol * std::abs(r.kronrod));
+  // Boost floors its estimate at 2 ε |K15| (rounding): a panel at that floor is as good as
+  // bisection can make it, whatever rel_tol < 4 ε asks.
+  const double floor = 4.0 * std::numeric_limits<double>::epsilon() * std::abs(r.kronrod);
+  const double target = std::max({abs_tol, rel_tol * std::abs(r.kronrod), floor});
   if (r.error <= target || !std::isfinite(r.kronrod)) {
     *error_sum += r.error;
     return r.kronrod;

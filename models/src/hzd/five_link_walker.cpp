@@ -3,8 +3,10 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <atomic>
+#include <boost/math/tools/roots.hpp>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -332,28 +334,50 @@ std::optional<double> FiveLinkWalker::l1_along_step(double l1_minus, double v0) 
 
 std::optional<double> FiveLinkWalker::l1_min(double l1_star, const control::ZeroDynamicsPotential& potential,
                                              double l1_search_min, double tolerance) const {
+  if (!(tolerance >= 0.0))
+    throw std::invalid_argument("FiveLinkWalker::l1_min: expected tolerance >= 0, got " +
+                                std::to_string(tolerance));
   const double d0 = delta0();
   const double mu = options_.limits.friction_coefficient;
-  // Contact holds over the next step started from L1⁻ (eqs. (64)-(65) with our force sign).
-  auto contact_holds = [&](double l1_minus) {
+  // Contact margin over the next step started from L1⁻ [N], Bauer2016 eqs. (64)-(65) with our
+  // force sign: min over the samples of F1y and μ0 F1y − |F1x|, ≥ 0 exactly where contact holds.
+  // The samples end where the step is not completed (the upper bound L1^max decides there). As in
+  // the former bisection on the yes/no test, a NaN F1y (or −∞) is a violation and a NaN friction
+  // term (μ0 = ∞ at F1y = 0, NaN F1x) does not count; the ±1 N of those degenerate cases and of no
+  // sample at all keep the sign a bracketing solver needs.
+  auto contact_margin = [&](double l1_minus) {
     const double start = d0 * l1_minus;
+    double margin = std::numeric_limits<double>::infinity();
     for (Eigen::Index i = 0; i < potential.theta.size(); ++i) {
       const double radicand = start * start + 2.0 * potential.v0(i);
-      if (!(radicand > 0.0)) return true;  // the step is not completed: the upper bound decides
+      if (!(radicand > 0.0)) break;
       const Eigen::VectorXd x = surface_state(potential.theta(i), -std::sqrt(radicand));
       const Eigen::Vector2d f = stance_force(x);
-      if (!(f.y() >= 0.0) || std::abs(f.x()) > mu * f.y()) return false;
+      const double friction = mu * f.y() - std::abs(f.x());
+      const double m = std::isnan(friction) ? f.y() : std::min(f.y(), friction);
+      if (std::isnan(m) || m == -std::numeric_limits<double>::infinity()) return -1.0;
+      margin = std::min(margin, m);
     }
-    return true;
+    return std::isfinite(margin) ? margin : 1.0;
   };
-  if (!contact_holds(l1_star)) return std::nullopt;
-  if (contact_holds(l1_search_min)) return l1_search_min;
-  double feasible = l1_star, infeasible = l1_search_min;
-  while (std::abs(feasible - infeasible) > tolerance) {
-    const double mid = 0.5 * (feasible + infeasible);
-    (contact_holds(mid) ? feasible : infeasible) = mid;
-  }
-  return feasible;
+  const double margin_star = contact_margin(l1_star);
+  if (!(margin_star >= 0.0)) return std::nullopt;
+  const double margin_min = contact_margin(l1_search_min);
+  if (margin_min >= 0.0) return l1_search_min;
+  // TOMS 748 (Alefeld, Potra & Shi 1995, ACM TOMS 21:327; Boost.Math toms748_solve) on the margin
+  // between the infeasible l1_search_min and the feasible l1_star, to a bracket no wider than
+  // `tolerance` or 2⁻⁴⁹ of its smaller end; the answer is the bracket's feasible end. Every
+  // iteration (≤ 4 evaluations) at least halves the bracket, so summarize_hzd's [5 L1*, L1*]
+  // closes to 50 bits within 4·51 evaluations; at the limit the feasible end is still a bound.
+  const bool ordered = l1_search_min < l1_star;
+  auto tol = [tolerance, rel = boost::math::tools::eps_tolerance<double>(50)](double a, double b) mutable {
+    return b - a <= tolerance || rel(a, b);
+  };
+  std::uintmax_t max_evaluations = 256;
+  const auto [a, b] = boost::math::tools::toms748_solve(
+      contact_margin, ordered ? l1_search_min : l1_star, ordered ? l1_star : l1_search_min,
+      ordered ? margin_min : margin_star, ordered ? margin_star : margin_min, tol, max_evaluations);
+  return ordered ? b : a;
 }
 
 double FiveLinkWalker::step_time(double l1_minus, const control::ZeroDynamicsPotential& potential) const {

@@ -2,7 +2,9 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -16,6 +18,15 @@ namespace stride::models::hzd {
 namespace {
 
 bool in_open_range(double v, double lo, double hi) { return v > lo && v < hi; }
+
+/// Thrown by the lean solve's functor at a lean without an HZD orbit: ends the solve.
+struct NoOrbit {};
+
+/// Speed evaluations allowed to the lean solve. Every TOMS 748 iteration (≤ 4 evaluations) at
+/// least halves the bracket, so a grid cell of lean_max/30 closes to 2⁻⁴⁹ lean_max within
+/// 4·45 = 180 evaluations even on a jump of the speed (~10 on a smooth one): the limit is not what
+/// ends the solve, and `converged` is false if it is.
+constexpr std::uintmax_t kLeanIterations = 200;
 
 }  // namespace
 
@@ -139,7 +150,8 @@ TestGaitDesign design_test_gait(std::shared_ptr<const multibody::FiveLinkBiped> 
     const HzdSummary sum = summarize_hzd(walker);
     return sum.closed_form.feasible ? sum.speed - target_speed : std::numeric_limits<double>::quiet_NaN();
   };
-  // Bracket on a grid of leans, then Illinois (a safeguarded secant) to 1e-9 m/s.
+  // Bracket on a grid of leans, then TOMS 748 (Alefeld, Potra & Shi 1995, ACM TOMS 21:327;
+  // Boost.Math toms748_solve) to 50 bits in λ: the speed then meets the target to ~1e-15 m/s.
   constexpr int kGrid = 30;
   double lo = 0.0, hi = 0.0, f_lo = 0.0, f_hi = 0.0;
   bool bracketed = false;
@@ -155,24 +167,31 @@ TestGaitDesign design_test_gait(std::shared_ptr<const multibody::FiveLinkBiped> 
   }
   double lean = spec.trunk_lean;
   if (bracketed) {
-    int side = 0;
-    for (out.iterations = 0; out.iterations < 100; ++out.iterations) {
-      lean = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-      const double f = speed_error(lean);
-      if (!std::isfinite(f)) break;
-      if (std::abs(f) < 1e-9) {
-        out.converged = true;
-        break;
+    // The answer is the evaluated lean with the smallest speed error (an end of the final
+    // bracket); a lean without an orbit inside the bracket ends the solve unconverged there.
+    double best_error = std::abs(f_lo) < std::abs(f_hi) ? std::abs(f_lo) : std::abs(f_hi);
+    lean = std::abs(f_lo) < std::abs(f_hi) ? lo : hi;
+    auto finite_error = [&](double l) {
+      ++out.iterations;
+      const double f = speed_error(l);
+      if (!std::isfinite(f)) {
+        lean = l;  // reported as it stands, like the former secant loop
+        throw NoOrbit{};
       }
-      if ((f > 0.0) == (f_hi > 0.0)) {
-        hi = lean, f_hi = f;
-        if (side == 1) f_lo *= 0.5;
-        side = 1;
-      } else {
-        lo = lean, f_lo = f;
-        if (side == -1) f_hi *= 0.5;
-        side = -1;
-      }
+      if (std::abs(f) < best_error) best_error = std::abs(f), lean = l;
+      return f;
+    };
+    // 50 bits of λ, or 2⁻⁴⁹ lean_max absolute for a bracket that closes on λ = 0.
+    auto tolerance = [rel = boost::math::tools::eps_tolerance<double>(50), abs = std::ldexp(lean_max, -49)](
+                         double a, double b) mutable { return b - a <= abs || rel(a, b); };
+    std::uintmax_t max_iterations = kLeanIterations;
+    try {
+      const auto [a, b] =
+          boost::math::tools::toms748_solve(finite_error, lo, hi, f_lo, f_hi, tolerance, max_iterations);
+      // A closed bracket around a jump of the speed is no solution: the former 1e-9 m/s applies.
+      out.converged = (a == b || tolerance(a, b)) && best_error < 1e-9;
+    } catch (const NoOrbit&) {
+      out.converged = false;
     }
   }
   spec.trunk_lean = lean;

@@ -1,6 +1,9 @@
 #include "stride/models/slip/passive_slip.hpp"
 
+#include <algorithm>
+#include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -73,57 +76,49 @@ hybrid::Guard flight_guard(const SlipParams& p) {
   return g;
 }
 
-double brent(const std::function<double(double)>& f, double a, double b, double fa, double fb, double tol) {
-  // Brent's method (Brent 1973, "zero"), bracket [a, b] with fa·fb < 0.
-  double c = a, fc = fa, d = b - a, e = d;
-  for (int iter = 0; iter < 200; ++iter) {
-    if ((fb > 0) == (fc > 0)) {
-      c = a;
-      fc = fa;
-      d = e = b - a;
-    }
-    if (std::abs(fc) < std::abs(fb)) {
-      a = b;
-      b = c;
-      c = a;
-      fa = fb;
-      fb = fc;
-      fc = fa;
-    }
-    const double tol1 = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * tol;
-    const double xm = 0.5 * (c - b);
-    if (std::abs(xm) <= tol1 || fb == 0.0) return b;
-    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
-      const double s = fb / fa;
-      double pp, q;
-      if (a == c) {
-        pp = 2.0 * xm * s;
-        q = 1.0 - s;
-      } else {
-        const double qa = fa / fc, r = fb / fc;
-        pp = s * (2.0 * xm * qa * (qa - r) - (b - a) * (r - 1.0));
-        q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
-      }
-      if (pp > 0) q = -q;
-      pp = std::abs(pp);
-      if (2.0 * pp < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
-        e = d;
-        d = pp / q;
-      } else {
-        d = xm;
-        e = d;
-      }
-    } else {
-      d = xm;
-      e = d;
-    }
-    a = b;
-    fa = fb;
-    b += std::abs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
-    fb = f(b);
-    if (!std::isfinite(fb)) return std::numeric_limits<double>::quiet_NaN();
+/// Thrown by a root-finder functor when its function has no finite value there (a shot that is
+/// not a step, an energy without a gait): ends that solve, reported by the caller.
+struct NoValue {};
+
+/// Termination of the TOMS 748 solves below: a bracket no wider than `absolute` or than 2⁻⁴⁹ of
+/// its smaller end (≈ 50 significant bits, Boost.Math eps_tolerance), whichever comes first.
+struct BracketTolerance {
+  double absolute = 0.0;
+  boost::math::tools::eps_tolerance<double> relative{50};
+  bool operator()(double a, double b) { return std::abs(b - a) <= absolute || relative(a, b); }
+};
+
+/// Root of the shooting function on one scan cell, see refine_height().
+struct HeightRoot {
+  double height = std::numeric_limits<double>::quiet_NaN();  ///< NaN: a shot in the cell was no step
+  bool at_iteration_limit = false;
+};
+
+/// TOMS 748 function evaluations allowed per scan cell. Every TOMS 748 iteration (at most four
+/// evaluations) at least halves the bracket, so a scan cell (narrower than L0/3) reaches 1e-13 m
+/// within 4·42 evaluations: the limit is not what ends the solve (it is reported if it is).
+constexpr std::uintmax_t kHeightIterations = 200;
+
+/// The root of F on the scan cell [a, b] (fa·fb < 0) by TOMS 748 (Alefeld, Potra & Shi 1995,
+/// ACM TOMS 21:327; Boost.Math toms748_solve) to a bracket of width ≤ `tol` [m] (the tolerance of
+/// the hand-written Brent it replaces) or 50 bits, returned as the bracket's midpoint.
+HeightRoot refine_height(const std::function<double(double)>& f, double a, double b, double fa, double fb,
+                         double tol) {
+  auto finite_f = [&](double y) {
+    const double v = f(y);
+    if (!std::isfinite(v)) throw NoValue{};
+    return v;
+  };
+  HeightRoot out;
+  std::uintmax_t iterations = kHeightIterations;
+  try {
+    const auto [lo, hi] =
+        boost::math::tools::toms748_solve(finite_f, a, b, fa, fb, BracketTolerance{tol}, iterations);
+    out.height = 0.5 * (lo + hi);
+    out.at_iteration_limit = iterations >= kHeightIterations && !BracketTolerance{tol}(lo, hi);
+  } catch (const NoValue&) {
   }
-  return b;
+  return out;
 }
 
 }  // namespace
@@ -346,13 +341,14 @@ std::vector<PassiveGait> passive_gaits_at_energy(const SlipParams& params, doubl
   for (int i = 0; i + 1 < n; ++i) {
     if (!std::isfinite(fs[i]) || !std::isfinite(fs[i + 1])) continue;
     if ((fs[i] > 0.0) == (fs[i + 1] > 0.0)) continue;
-    const double y = brent(f, ys[i], ys[i + 1], fs[i], fs[i + 1], options.height_tolerance);
-    if (!std::isfinite(y)) continue;
-    PassiveGait g = shoot(sim, params, y, energy, options.max_time);
+    const HeightRoot root = refine_height(f, ys[i], ys[i + 1], fs[i], fs[i + 1], options.height_tolerance);
+    if (!std::isfinite(root.height)) continue;
+    PassiveGait g = shoot(sim, params, root.height, energy, options.max_time);
     // A symmetric period-one gait returns to its mid-stance height (a consistency check).
     if (!g.found || g.return_height_error > 1e-6 * params.rest_length) continue;
     g.shooting_residual = std::abs(g.shooting_residual);
-    g.message = "symmetric gait";
+    g.message = root.at_iteration_limit ? "symmetric gait (height solve stopped at its iteration limit)"
+                                        : "symmetric gait";
     gaits.push_back(std::move(g));
   }
   return gaits;
@@ -380,23 +376,61 @@ PassiveGait find_passive_gait_at_speed(const SlipParams& params, double speed, d
     none.message = "find_passive_gait_at_speed: no gait at an end of the energy bracket";
     return none;
   }
-  double ea = energy_lo, eb = energy_hi, fa = a.speed - speed, fb = b.speed - speed;
-  for (int iter = 0; iter < 40; ++iter) {
-    if (std::abs(fb) < 1e-12) return b;
-    if (fb == fa) break;
-    const double ec = eb - fb * (eb - ea) / (fb - fa);
-    PassiveGait c = find_passive_gait(params, ec, options);
-    if (!c.found) break;
-    ea = eb;
-    fa = fb;
-    eb = ec;
-    fb = c.speed - speed;
-    b = std::move(c);
+  const double fa = a.speed - speed, fb = b.speed - speed;
+  if (fa == 0.0) return a;
+  if (fb == 0.0) return b;
+  if ((fa > 0.0) == (fb > 0.0)) {
+    std::ostringstream msg;
+    msg << "find_passive_gait_at_speed: the speed " << speed
+        << " m/s is not bracketed by the energy bracket (" << a.speed << " m/s at " << energy_lo << " J, "
+        << b.speed << " m/s at " << energy_hi << " J)";
+    b.found = false;
+    b.message = msg.str();
+    return b;
   }
-  if (std::abs(fb) < 1e-9) return b;
-  b.found = false;
-  b.message = "find_passive_gait_at_speed: the secant iteration did not reach the speed";
-  return b;
+  // TOMS 748 (Alefeld, Potra & Shi 1995; Boost.Math toms748_solve) on E to 50 bits; the answer is
+  // the evaluated gait closest in speed (on the final bracket, within ~1e-13 J of the root).
+  PassiveGait best = std::abs(fa) < std::abs(fb) ? std::move(a) : std::move(b);
+  double best_error = std::abs(best.speed - speed);
+  int evaluations = 0;
+  double failed_energy = std::numeric_limits<double>::quiet_NaN();
+  auto speed_error = [&](double e) {
+    ++evaluations;
+    PassiveGait c = find_passive_gait(params, e, options);
+    if (!c.found) {
+      failed_energy = e;
+      throw NoValue{};
+    }
+    const double r = c.speed - speed;
+    if (std::abs(r) < best_error) {
+      best_error = std::abs(r);
+      best = std::move(c);
+    }
+    return r;
+  };
+  constexpr std::uintmax_t kMaxIterations = 40;
+  std::uintmax_t iterations = kMaxIterations;
+  const bool ordered = energy_lo < energy_hi;  // toms748_solve wants a < b
+  bool bracket_closed = false;
+  try {
+    const auto [e_lo, e_hi] = boost::math::tools::toms748_solve(
+        speed_error, ordered ? energy_lo : energy_hi, ordered ? energy_hi : energy_lo, ordered ? fa : fb,
+        ordered ? fb : fa, BracketTolerance{}, iterations);
+    bracket_closed = e_lo == e_hi || BracketTolerance{}(e_lo, e_hi);
+  } catch (const NoValue&) {
+  }
+  // A closed bracket around a jump of the speed (a change of gait family) is no solution.
+  if (bracket_closed && best_error < 1e-9) return best;
+  std::ostringstream msg;
+  msg << "find_passive_gait_at_speed: the solve on E did not reach the speed (";
+  if (std::isfinite(failed_energy))
+    msg << "no gait at E = " << failed_energy << " J inside the bracket";
+  else
+    msg << evaluations << " of " << kMaxIterations << " evaluations, |v - v*| = " << best_error << " m/s";
+  msg << ")";
+  best.found = false;
+  best.message = msg.str();
+  return best;
 }
 
 }  // namespace stride::models::slip

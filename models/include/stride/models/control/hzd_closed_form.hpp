@@ -19,7 +19,7 @@ using ScalarFunction = std::function<double(double)>;
 /// Quadrature rule for V0(θ) (Bauer2016 eq. (56)).
 enum class QuadratureRule {
   kTrapezoidal,  ///< composite trapezoidal rule on n_θ equidistant points (Bauer2016 Table 2: 401)
-  kAdaptive,     ///< adaptive Gauss-Kronrod (7-15) on each of the n_θ − 1 panels, to abs/rel tolerance
+  kAdaptive,     ///< adaptive Gauss-Kronrod 7-15 (Boost.Math's rule) on each of the n_θ − 1 panels
 };
 
 /// Options of zero_dynamics_potential().
@@ -29,6 +29,8 @@ struct PotentialOptions {
   double absolute_tolerance = 1e-12;  ///< kAdaptive: per-panel absolute error target
   double relative_tolerance = 1e-12;  ///< kAdaptive: per-panel relative error target
   int max_depth = 30;                 ///< kAdaptive: maximum bisection depth per panel
+  // kAdaptive: a panel is accepted when |K15 − G7| ≤ max(absolute, relative·|K15|, 4 ε |K15|), the
+  // absolute target halved per bisection level (Boost's estimate never falls below 2 ε |K15|).
   /// \throws std::invalid_argument if n_theta < 2, a tolerance is negative or both are zero, or
   ///         max_depth < 0.
   void validate() const;

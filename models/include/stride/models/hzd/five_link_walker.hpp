@@ -125,10 +125,13 @@ class FiveLinkWalker {
 
   /// Contact-based lower basin bound, Bauer2016 eqs. (64)-(65): the most negative L1⁻ for which
   /// F1y ≥ 0 and |F1x| ≤ μ0 F1y on all n_θ samples of the next step (our sign: F1y ≥ 0 is
-  /// contact). Found by bisection on [l1_search_min, l1_star] to `tolerance` [kg m²/s].
-  /// Empty when the fixed point itself violates the conditions.
+  /// contact). Found by TOMS 748 (Boost.Math toms748_solve) on the contact margin min(F1y,
+  /// μ0 F1y − |F1x|) over [l1_search_min, l1_star], to a bracket no wider than `tolerance`
+  /// [kg m²/s] or 50 bits (tolerance 0, the default); the bracket's feasible end is returned, so
+  /// the conditions hold there. l1_search_min itself when it is feasible; empty when the fixed
+  /// point itself violates the conditions. \throws std::invalid_argument if tolerance < 0 or NaN.
   [[nodiscard]] std::optional<double> l1_min(double l1_star, const control::ZeroDynamicsPotential& potential,
-                                             double l1_search_min, double tolerance = 1e-6) const;
+                                             double l1_search_min, double tolerance = 0.0) const;
 
   /// Step time of the HZD orbit, Bauer2016 eq. (57), trapezoidal on the potential's samples [s],
   /// and the step length (horizontal swing-foot position at θ⁻) [m].

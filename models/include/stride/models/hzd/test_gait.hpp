@@ -60,14 +60,15 @@ struct TestGaitDesign {
   HzdGait gait;
   HzdSummary summary;  ///< closed form at n_θ = 401 (trapezoidal)
   GaitChecks checks;
-  int iterations = 0;  ///< secant iterations of the lean solve
+  int iterations = 0;  ///< speed evaluations of the TOMS 748 lean solve (after the 31-point grid)
   bool converged = false;
 };
 
 /// The small constrained solve: the trunk lean λ_t in [0, lean_max] whose HZD orbit walks at
-/// `target_speed` [m/s] (secant on the speed of the closed-form fixed point, bracketed by
-/// bisection; speed to 1e-9 m/s), followed by `check_gait`. Throws nothing on an infeasible
-/// result: `converged` and `checks` say what happened.
+/// `target_speed` [m/s] (the speed of the closed-form fixed point bracketed on a 31-point grid of
+/// λ_t, then TOMS 748, Boost.Math toms748_solve, to 50 bits in λ_t; `converged` also needs the
+/// speed within 1e-9 m/s), followed by `check_gait`. Throws nothing on an infeasible result:
+/// `converged` and `checks` say what happened.
 /// \throws std::invalid_argument on an invalid spec or a non-positive target speed.
 TestGaitDesign design_test_gait(std::shared_ptr<const multibody::FiveLinkBiped> biped, TestGaitSpec spec,
                                 double target_speed, double lean_max = 0.6, WalkerOptions options = {});

@@ -66,7 +66,7 @@ hybrid::HybridSystem make_passive_slip_with_midstance(const SlipParams& params);
 /// double support (ξ = d/2, p2 = 0). At given E the mid-stance state is (0, y, p1(y, E), 0) with
 /// p1 = sqrt(2 m_h (E − m_h g y − ½ k0 (L0 − y)²)), so a gait is a root of the one-dimensional
 /// shooting function F(y) = p2 at mid double support (a pass-through guard 2ξ − d = 0); F is
-/// scanned on a grid of y and refined by Brent's method. (Requiring p2 = 0 at the next
+/// scanned on a grid of y and refined by TOMS 748 (Boost.Math). (Requiring p2 = 0 at the next
 /// mid-stance instead would also admit period-two orbits.)
 struct PassiveGait {
   bool found = false;
@@ -89,7 +89,7 @@ struct PassiveGait {
 struct GaitSearchOptions {
   hybrid::SimulatorOptions simulator = default_simulator();
   int scan_points = 60;             ///< grid of y on (L0 sin α0, y_max)
-  double height_tolerance = 1e-13;  ///< Brent's tolerance on y [m]
+  double height_tolerance = 1e-13;  ///< final bracket width of the TOMS 748 solve on y [m]
   double max_time = 10.0;           ///< simulated time per step at most [s]
   /// CVODE BDF, rtol 1e-11, atol 1e-12: tight enough for orbits to 1e-10.
   static hybrid::SimulatorOptions default_simulator();
@@ -112,9 +112,12 @@ PassiveGait passive_step_from_midstance(const SlipParams& params, double height,
 /// `found` is false when no gait exists at E.
 PassiveGait find_passive_gait(const SlipParams& params, double energy, const GaitSearchOptions& options = {});
 
-/// The gait of that family whose average speed D/T equals `speed` [m/s], by the secant method on
-/// E started from the bracket [energy_lo, energy_hi] (both must hold gaits). `found` is false
-/// if the speed is not reached.
+/// The gait of that family whose average speed D/T equals `speed` [m/s], by TOMS 748 (Alefeld,
+/// Potra & Shi 1995; Boost.Math toms748_solve) on E in the bracket [energy_lo, energy_hi] to 50
+/// bits: the evaluated gait closest in speed. Both ends must hold gaits whose speeds bracket
+/// `speed`. `found` is false (with a message) if an end has no gait, the speed is not bracketed,
+/// an energy inside has no gait, or the solve does not reach the speed to 1e-9 m/s within its
+/// 40 evaluations.
 PassiveGait find_passive_gait_at_speed(const SlipParams& params, double speed, double energy_lo,
                                        double energy_hi, const GaitSearchOptions& options = {});
 
