@@ -370,7 +370,8 @@ VslipRun simulate_vslip(const SlipParams& params, std::shared_ptr<const Referenc
     double mh1 = 0.0, mh2 = 0.0;
     const double t0 = r.trajectory.t_begin(), t1 = r.trajectory.t_end();
     for (int i = 0; i <= samples_per_step; ++i) {
-      const double ts = t0 + (t1 - t0) * i / samples_per_step;
+      // t0 + (t1 − t0)·i/n can round past t1 at i = n (segment_at would throw): clamp.
+      const double ts = std::min(t1, t0 + (t1 - t0) * i / samples_per_step);
       const int seg = r.trajectory.segment_at(ts);
       const hybrid::Segment& sg = r.trajectory.segments[seg];
       const Vector xs = sg.sample(ts);
