@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "stride/models/slip/vslip.hpp"
@@ -34,6 +35,15 @@ FourierSample direct_sum(const FourierSeries& f, double x) {
   return s;
 }
 
+/// What rounding the phase k·ω·x (by ~2ε|kωx|) can do to s'' = −Σ (kω)² (a_k cos + b_k sin).
+double direct_sum_rounding(const FourierSeries& f, double x) {
+  const double w = 2.0 * std::numbers::pi / f.period;
+  double sum = 0.0;
+  for (int k = 1; k <= f.harmonics(); ++k)
+    sum += std::pow(k * w, 3) * (std::abs(f.cos_coeffs[k - 1]) + std::abs(f.sin_coeffs[k - 1]));
+  return 2.0 * std::numeric_limits<double>::epsilon() * std::abs(x) * sum;
+}
+
 // The angle-addition recurrence (one sin/cos) reproduces the direct sum to rounding, also several
 // periods away from the origin (the recurrence error grows like k·ε, not with x).
 TEST(SlipFeetFast, OnePassFourierSeriesEqualsTheDirectSum) {
@@ -45,7 +55,10 @@ TEST(SlipFeetFast, OnePassFourierSeriesEqualsTheDirectSum) {
       // Scales: |s| ~ 1, |s'| ~ Σ kω|c_k| ~ 5, |s''| ~ Σ (kω)²|c_k| ~ 50 for these gaits.
       EXPECT_NEAR(e.value, d.value, 1e-14) << "x = " << x;
       EXPECT_NEAR(e.derivative, d.derivative, 1e-13) << "x = " << x;
-      EXPECT_NEAR(e.second_derivative, d.second_derivative, 1e-12) << "x = " << x;
+      // Far from the origin the two round the phase k·ω·x differently (by up to ~2ε|kωx|), which
+      // allows |Δs''| ≤ 2ε|x| Σ (kω)³ (|a_k| + |b_k|): 4.6e-11 for the speed series at x = 41.
+      EXPECT_NEAR(e.second_derivative, d.second_derivative, 1e-12 + direct_sum_rounding(*f, x))
+          << "x = " << x;
       EXPECT_EQ(f->value(x), e.value);
       EXPECT_EQ(f->derivative(x), e.derivative);
       EXPECT_EQ(f->second_derivative(x), e.second_derivative);
