@@ -67,7 +67,7 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
      << " rad, κ = " << format_rounded(wm.design.spec.knee_flexion, 4) << " rad, swing-knee bump "
      << format_rounded(wm.design.spec.swing_knee_bump, 4) << " rad, trunk lean solved to "
      << format_rounded(wm.design.spec.trunk_lean, 8) << " rad for " << format_rounded(wm.robot.target_speed, 4)
-     << " m/s (" << wm.design.iterations << " secant steps). " << gains
+     << " m/s (" << wm.design.iterations << " TOMS 748 evaluations). " << gains
      << ". θ⁺ = " << format_rounded(walker.gait().theta_plus, 8)
      << " rad, θ⁻ = " << format_rounded(walker.gait().theta_minus, 8) << " rad, step length "
      << format_rounded(cf.step_length, 6) << " m, step time " << format_rounded(cf.step_time, 6) << " s.\n\n";

@@ -78,7 +78,7 @@ void add_claims(const VslipStudyInput& in, const VisserOptions& o, VslipStudyRes
       "visser.slip.reference_speed", in.scenario,
       "average speed D/T of the passive SLIP gait used as the V-SLIP reference (Visser et al. Sec. VI)", 1.18,
       gait.found ? std::optional<double>(gait.speed) : std::nullopt, "m/s", kSpeedTolerance,
-      "fixed by construction: the gait's energy is solved (secant on E) so that D/T equals the target speed " +
+      "fixed by construction: the gait's energy is solved (TOMS 748 on E) so that D/T equals the target speed " +
           format_rounded(in.target_speed, 4) +
           " m/s; the claim only checks that the main family reaches it at Table I parameters: E = " +
           format_rounded(gait.energy, 8) + " J, D = " + format_rounded(gait.step_length, 6) +

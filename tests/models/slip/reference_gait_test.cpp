@@ -63,7 +63,7 @@ TEST(SlipFourierSeries, MisuseThrows) {
 }
 
 // The paper's V-SLIP walks at 1.18 m/s (Sec. VI-A): the reference is the passive gait of the
-// main family with that average speed (secant on E to 1e-12 in speed).
+// main family with that average speed (TOMS 748 on E to 1e-12 in speed).
 TEST(SlipReferenceGait, PaperSpeedAndPeriodicity) {
   const auto& ref = paper_reference();
   EXPECT_NEAR(ref.average_speed(), 1.18, 1e-9);

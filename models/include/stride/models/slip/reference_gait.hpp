@@ -116,7 +116,7 @@ struct ReferenceGaitOptions {
   /// 1.18 m/s). Ignored when `energy` > 0.
   double target_speed = 1.18;
   double energy = 0.0;     ///< if > 0: use the gait at this energy [J] instead
-  double energy_lo = 0.0;  ///< secant bracket on E for the target speed; 0: built-in defaults
+  double energy_lo = 0.0;  ///< bracket on E for the target speed (TOMS 748); 0: built-in defaults
   double energy_hi = 0.0;
   int harmonics = 16;        ///< N of the Fourier series
   int samples = 4000;        ///< dense samples of one period (uniform in time)
