@@ -222,7 +222,7 @@ def check_errors(o):
     study_cases = {
         "study_unknown.toml": (hzd.replace('name = "hzd"\n', 'name = "nope"\n'), ["unknown study 'nope'"]),
         "study_option.toml": (hzd + "basin_pointz = 3\n", ["unknown key 'basin_pointz' in [study]"]),
-        "study_value.toml": (hzd + "basin_points = 1\n", ["basin_points must be an integer"]),
+        "study_value.toml": (hzd + "basin_points = 1\n", ["[study] hzd: 'basin_points' must be in [3, 100001], got 1"]),
         "study_model.toml": ('[scenario]\nmodel = "classic.rimless_wheel"\nt_end = 1.0\n[study]\nname = "hzd"\n',
                              ["does not apply to model"]),
     }
@@ -340,7 +340,7 @@ def check_report(o):
     counts = [sum(c["verdict"] == v for c in claims.values()) for v in ("reproduced", "differs", "not-computed")]
     check(f"**Claims: {counts[0]} reproduced, {counts[1]} differs, {counts[2]} not-computed.**" in md,
           "verdict count in report.md")
-    # The HZD cross-check sections (apps/hzd_study.cpp) of both robots.
+    # The HZD cross-check sections (studies/hzd_study.hpp) of both robots.
     for robot in ("bauer", "rabbit"):
         hzd = md.split(f"#### HZD cross-check: {robot} test gait\n", 1)
         check(len(hzd) == 2, f"report.md lacks the HZD cross-check of {robot}")
@@ -351,7 +351,7 @@ def check_report(o):
         check(c["tolerance"] == 1e-6 and abs(c["stride"] - c["paper"]) <= 1e-6 * c["paper"], f"{robot} δ0²: {c}")
         c = claims[f"hzd.{robot}.l1_star"]
         check(c["tolerance"] == 1e-8 and c["paper"] < 0, f"{robot} L1*: {c}")
-    # The Visser section (apps/visser_study.cpp): every claim id present with its paper value; the
+    # The Visser section (studies/visser_study.hpp): every claim id present with its paper value; the
     # SLIP / V-SLIP ones have a Stride value (they need not reproduce: a claim may honestly differ).
     visser_paper = {"visser.slip.reference_speed": 1.18, "visser.vslip.speed": 1.18, "visser.feet.speed": 1.01,
                     "visser.knees.speed": 0.64, "visser.vslip.cot": 3e-3, "visser.feet.cot": 0.32,

@@ -170,16 +170,16 @@ std::string HzdBasinSample::label() const {
 }
 
 void HzdStudyOptions::validate() const {
-  if (robot.empty()) throw std::invalid_argument("[study] hzd: no robot");
-  if (!model.walker) throw std::invalid_argument("[study] hzd: no walker");
+  if (robot.empty()) throw std::invalid_argument("hzd study: no robot");
+  if (!model.walker) throw std::invalid_argument("hzd study: no walker");
   validate_settings();
 }
 
 void HzdStudyOptions::validate_settings() const {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("[study] hzd: " + what); };
+  auto fail = [](const std::string& what) { throw std::invalid_argument("hzd study: " + what); };
   solver.validate();
-  orbit_tolerances.validate("[study] hzd: orbit tolerances");
-  basin_tolerances.validate("[study] hzd: basin tolerances");
+  orbit_tolerances.validate("hzd study: orbit tolerances");
+  basin_tolerances.validate("hzd study: basin tolerances");
   if (basin_points < 3 || basin_points > 100001) fail("basin_points must be an integer in [3, 100001]");
   if (basin_steps < 1 || basin_steps > 100000) fail("basin_steps must be an integer in [1, 100000]");
   if (!(basin_lower > basin_upper && basin_upper > 0.0))

@@ -20,7 +20,7 @@ ParameterSchema<ToleranceOverride> tolerance_schema(const std::string& owner, co
 
 const ParameterSchema<HzdStudyOptions>& hzd_study_schema() {
   static const auto schema = [] {
-    const std::string owner = "[study] hzd";
+    const std::string owner = "hzd";
     using O = HzdStudyOptions;
     return ParameterSchema<O>(owner)
         .count("basin_points", &O::basin_points, "", "L1⁻ values on the basin line", 3, 100001)
@@ -40,7 +40,7 @@ const ParameterSchema<HzdStudyOptions>& hzd_study_schema() {
 
 const ParameterSchema<VisserOptions>& visser_study_schema() {
   static const auto schema = [] {
-    const std::string owner = "[study] visser";
+    const std::string owner = "visser";
     using O = VisserOptions;
     return ParameterSchema<O>(owner)
         .real("family_energy_lo", &O::family_energy_lo, "J", "passive gait family from", kPositive, kInfinity)

@@ -6,7 +6,7 @@
 namespace stride::studies {
 
 void VisserOptions::validate() const {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("[study] visser: " + what); };
+  auto fail = [](const std::string& what) { throw std::invalid_argument("visser study: " + what); };
   auto count = [&](const char* name, int v, int lo, int hi) {
     if (v < lo || v > hi)
       fail(std::string(name) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
@@ -36,10 +36,10 @@ void VisserOptions::validate() const {
     if (!(v > 0.0)) fail("tolerances must be positive");
   for (const double t : swing_time_sweep)
     if (!(t > 0.05 && t < 5.0)) fail("swing_time_sweep entries must lie in (0.05, 5) s");
-  gait_tolerances.validate("[study] visser: gait tolerances");
-  basin_passive_tolerances.validate("[study] visser: basin_passive tolerances");
-  basin_tolerances.validate("[study] visser: basin tolerances");
-  swing_basin_tolerances.validate("[study] visser: swing_basin tolerances");
+  gait_tolerances.validate("visser study: gait tolerances");
+  basin_passive_tolerances.validate("visser study: basin_passive tolerances");
+  basin_tolerances.validate("visser study: basin tolerances");
+  swing_basin_tolerances.validate("visser study: swing_basin tolerances");
 }
 
 double Slice::fraction(analysis::SampleClass c) const {

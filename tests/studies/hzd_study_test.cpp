@@ -61,13 +61,14 @@ TEST(HzdStudy, ScenarioToleranceReachesEverySimulation) {
   studies::HzdStudyOptions o = small_options();
   o.orbit_tolerances = {};
   o.basin_tolerances = {};
-  o.solver.rtol = 2e-10;  // loose enough to move the orbit, tight enough for Newton to 1e-10
-  o.solver.atol = 2e-11;
+  o.solver.rtol = 4e-12;  // another rtol than the named deviations (1e-11, 1e-8): it moves the orbit
+  o.solver.atol = 4e-13;
   const studies::HzdStudyResult r = studies::run_hzd_study(o);
-  ASSERT_GE(r.solver_uses.size(), 4u);  // orbit, gain sweep, contact check, basin
+  ASSERT_TRUE(r.orbit.converged) << r.orbit.reason;
+  ASSERT_EQ(r.solver_uses.size(), 4u);  // orbit, gain sweep, contact check, basin
   for (const auto& u : r.solver_uses) {
-    EXPECT_EQ(u.rtol, 2e-10) << u.purpose;
-    EXPECT_EQ(u.atol, 2e-11) << u.purpose;
+    EXPECT_EQ(u.rtol, 4e-12) << u.purpose;
+    EXPECT_EQ(u.atol, 4e-13) << u.purpose;
     EXPECT_FALSE(u.overridden) << u.purpose;
   }
   const studies::HzdStudyResult tight = studies::run_hzd_study(small_options());
