@@ -27,6 +27,8 @@ struct StepOutcome {
   StopReason reason = StopReason::kSolverFailure;
   std::string message;
   std::vector<int> roots;  ///< guards the back end located at `t` (kRoot)
+  /// The sign change of each of `roots` (kRising or kFalling), in the same order.
+  std::vector<Crossing> directions;
 };
 
 /// One integrator library. A back end instance is owned by one Simulator and reused across

@@ -156,7 +156,10 @@ class CvodeBackend final : public IntegratorBackend {
         out.kind = StepOutcome::Kind::kRoot;
         CVodeGetRootInfo(current_->mem, current_->roots_found.data());
         for (int i = 0; i < static_cast<int>(current_->roots_found.size()); ++i) {
-          if (current_->roots_found[static_cast<size_t>(i)] != 0) out.roots.push_back(i);
+          const int found = current_->roots_found[static_cast<size_t>(i)];
+          if (found == 0) continue;
+          out.roots.push_back(i);  // CVODE: +1 for an increasing g, -1 for a decreasing one
+          out.directions.push_back(found > 0 ? Crossing::kRising : Crossing::kFalling);
         }
         return out;
       }

@@ -219,7 +219,10 @@ class OdeintBackend final : public IntegratorBackend {
       if (std::isfinite(t_root)) {
         const double tol = root_tolerance();
         for (int i = 0; i < ng_; ++i) {
-          if (located_[static_cast<size_t>(i)] <= t_root + tol) out.roots.push_back(i);
+          if (located_[static_cast<size_t>(i)] > t_root + tol) continue;
+          out.roots.push_back(i);  // bracketed from g_lo_ (negative before a rising crossing)
+          out.directions.push_back(g_lo_[static_cast<size_t>(i)] < 0.0 ? Crossing::kRising
+                                                                       : Crossing::kFalling);
         }
         interpolate(t_root, work_);
         state_ = work_;

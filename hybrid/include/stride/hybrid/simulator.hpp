@@ -2,7 +2,9 @@
 /// \file simulator.hpp
 /// Runs a HybridSystem mode by mode through its events, on CVODE or Boost.Odeint.
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -82,19 +84,29 @@ enum class StopReason {
   kZeno,           ///< events accumulating (see SimulatorOptions)
   kNonFinite,      ///< a flow, guard or reset produced NaN/Inf
   kSolverFailure,  ///< the integrator failed (step size underflow, too much work, ...)
+  kObserverStop,   ///< a SimulationObserver callback returned ObserverAction::kStop
 };
 
 /// Human-readable name of a StopReason ("end_time", "zeno", ...).
 std::string_view to_string(StopReason reason);
 
-/// Outcome of a run: a reason, the time it happened and a message for people.
+/// Outcome of a run: a reason, the time it happened, the guard that ended it (typed, so that
+/// no caller parses `message`) and a message for people.
 struct SimulationStatus {
   StopReason reason = StopReason::kEndTime;
   double time = 0.0;
   std::string message;
-  /// True for the normal endings: end time or a terminal event.
+  /// The guard that ended the run, as its index in the guard list of mode `guard_mode`: the
+  /// terminal guard (kTerminalEvent); the guard of the last event (kZeno, kEventLimit, and
+  /// kObserverStop when SimulationObserver::on_event stopped the run); the guard whose reset
+  /// returned a non-finite state (kNonFinite). Empty for every other ending.
+  std::optional<int> guard;
+  std::string guard_name;  ///< name of `guard` ("" when empty)
+  int guard_mode = -1;     ///< the mode `guard` belongs to (EventRecord::mode_before); −1 when empty
+  /// True for the normal endings: end time, a terminal event, or a stop the observer asked for.
   [[nodiscard]] bool ok() const {
-    return reason == StopReason::kEndTime || reason == StopReason::kTerminalEvent;
+    return reason == StopReason::kEndTime || reason == StopReason::kTerminalEvent ||
+           reason == StopReason::kObserverStop;
   }
 };
 
@@ -117,6 +129,37 @@ struct SimulationResult {
   double final_time = 0.0;
 };
 
+/// What an observer callback tells the simulator to do next.
+enum class ObserverAction {
+  kContinue,  ///< go on
+  kStop,      ///< end the run with StopReason::kObserverStop (see SimulationObserver)
+};
+
+/// Callbacks a run calls as it advances (Boost.Odeint's observers, Ceres' IterationCallback):
+/// the library computes, the caller watches, streams or stops. Either may be empty. With
+/// `SimulatorOptions::record_dense_output = false` a caller can stream the steps instead of
+/// storing them. An exception thrown by a callback propagates out of Simulator::run unchanged.
+///
+/// A kStop ends the run at the time of the call that returned it, unless the run ends there
+/// anyway (end time, or an event that ends the run: those keep their reason):
+/// - from `on_step` at the end of a step: at (t, x), in `mode`;
+/// - from `on_step` at a step cut short by an event (see below): at (t_event, x⁻), before the
+///   event, which is not recorded;
+/// - from `on_event`: right after the event, at x⁺ in the event's target mode; the status names
+///   the event's guard.
+struct SimulationObserver {
+  /// Called once for every accepted integrator step (SolverCounters::steps of a run that ends
+  /// normally), with the time the step ended, the state there and the current mode. A step cut
+  /// short by an event that restarts the integration (reset, mode change, terminal guard,
+  /// simultaneous crossings) or ends the run ends at that event: on_step gets (t_event, x⁻, mode
+  /// before) and is called before on_event. A step through which a pass-through event was only
+  /// logged is reported once, at its end. A step after which the integrator fails is not reported.
+  std::function<ObserverAction(double t, VecRef x, int mode)> on_step;
+  /// Called after every event has been recorded in the trajectory (also for the event that ends
+  /// the run).
+  std::function<ObserverAction(const EventRecord& event)> on_event;
+};
+
 /// Per-run workspace around one HybridSystem (Drake's Context): owns the integrator memory
 /// (RAII around SUNDIALS handles), is move-only, and may be reused for many runs. Use one per
 /// thread; the system itself is shared read-only.
@@ -131,12 +174,16 @@ class Simulator {
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
 
-  /// Simulates from (t0, x0) in `mode` until t_end or another StopReason.
+  /// Simulates from (t0, x0) in `mode` until t_end or another StopReason, calling `observer`
+  /// after every step and every event (see SimulationObserver).
   /// \throws std::invalid_argument on misuse: wrong dimension of x0, non-finite x0,
   ///   t_end < t0, unknown mode, a reset returning the wrong dimension, or an exception
   ///   thrown by a user callback (rethrown with context).
-  SimulationResult run(int mode, double t0, const Vector& x0, double t_end);
-  SimulationResult run(std::string_view mode, double t0, const Vector& x0, double t_end);
+  SimulationResult run(int mode, double t0, const Vector& x0, double t_end,
+                       const SimulationObserver& observer = {});
+  /// The same with the mode given by name. \throws std::invalid_argument for an unknown mode.
+  SimulationResult run(std::string_view mode, double t0, const Vector& x0, double t_end,
+                       const SimulationObserver& observer = {});
 
   [[nodiscard]] const HybridSystem& system() const;
   [[nodiscard]] const SimulatorOptions& options() const;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "stride/hybrid/guard.hpp"
 #include "stride/hybrid/types.hpp"
 
 namespace stride::hybrid {
@@ -44,6 +45,10 @@ struct EventRecord {
   int mode_after = 0;
   int guard = 0;  ///< index, in mode_before, of the guard taken
   std::string guard_name;
+  /// The sign change of the guard taken, as observed: kRising (g went from negative to
+  /// positive) or kFalling — for a kEither guard the way it actually crossed. For a constraint
+  /// guard fired at the start of a segment (Guard::constraint), the guard's own direction.
+  Crossing direction = Crossing::kRising;
   std::vector<int> crossing_guards;  ///< every guard that crossed at this event, taken first
   Vector state_before;               ///< x⁻ at the located root (just past the crossing)
   Vector state_after;                ///< x⁺ = R(t, x⁻)
