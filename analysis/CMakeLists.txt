@@ -3,6 +3,7 @@ add_library(stride_analysis
   src/basin_checkpoint.cpp
   src/continuation.cpp
   src/kinsol_orbit.cpp
+  src/parallel.cpp
   src/periodic_orbit.cpp
   src/poincare.cpp
   src/sampling.cpp

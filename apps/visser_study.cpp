@@ -170,7 +170,6 @@ analysis::BasinOptions slice_options(const models::ParameterSet& o, double mass,
   bo.resolution = {n, n};
   bo.max_steps = steps;
   bo.tolerance = tolerance;
-  bo.progress = false;
   bo.threads = std::max(1, std::min(2, static_cast<int>(std::thread::hardware_concurrency())));
   return bo;
 }
@@ -770,7 +769,6 @@ StudyOutput run_swing_section(const StudyContext& ctx, const models::ParameterSe
     bo.resolution = {n, n};
     bo.max_steps = count_option(options, "swing_basin_steps", 1, 1000);
     bo.tolerance = option(options, "basin_tolerance");
-    bo.progress = false;
     bo.threads = std::max(1, std::min(2, static_cast<int>(std::thread::hardware_concurrency())));
     Slice sl;
     sl.height_star = h;

@@ -42,7 +42,6 @@ void BM_BasinThroughput(benchmark::State& state) {
   o.resolution = {200};
   o.max_steps = 60;
   o.tolerance = 1e-6;
-  o.progress = false;
   o.threads = static_cast<int>(state.range(0));
   long samples = 0, map_steps = 0;
   for (auto _ : state) {

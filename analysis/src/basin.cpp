@@ -1,23 +1,19 @@
 #include "stride/analysis/basin.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <exception>
 #include <fstream>
-#include <mutex>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "basin_checkpoint.hpp"
+#include "stride/analysis/parallel.hpp"
 
 namespace stride::analysis {
 
@@ -114,6 +110,9 @@ void BasinOptions::validate() const {
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) bad("tolerance must be positive and finite");
   if (!(divergence_bound > tolerance)) bad("divergence_bound must exceed tolerance");
   if (threads < 0) bad("threads must be >= 0, got " + std::to_string(threads));
+  if (!(progress_interval >= 0.0) || !std::isfinite(progress_interval)) {
+    bad("progress_interval must be >= 0 and finite");
+  }
 }
 
 PoincareMapFactory make_map_factory(std::shared_ptr<const hybrid::HybridSystem> system, Section section,
@@ -209,31 +208,6 @@ BasinSample evaluate_sample(PoincareMap& map, const Vector& zstar, const BasinOp
   }
   s.result = SampleClass::kNotConverged;
   return s;
-}
-
-std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
-  const long s = std::lround(seconds);
-  char buf[32];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  return buf;
-}
-
-/// The progress bar, redrawn in place on stderr (a terminal).
-void draw_progress(long done, long total, long computed, double elapsed, bool final) {
-  constexpr int kWidth = 30;
-  const double frac = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
-  const int filled = static_cast<int>(frac * kWidth);
-  const double rate = elapsed > 0 ? static_cast<double>(computed) / elapsed : 0.0;
-  const double eta = rate > 0 ? static_cast<double>(total - done) / rate : -1.0;
-  std::string bar(static_cast<size_t>(filled), '#');
-  bar.append(static_cast<size_t>(kWidth - filled), '.');
-  std::fprintf(stderr, "\rbasin [%s] %ld/%ld samples  %.1f/s  %s %s\033[K%s", bar.c_str(), done, total, rate,
-               final ? "elapsed" : "ETA", format_duration(final ? elapsed : eta).c_str(), final ? "\n" : "");
-  std::fflush(stderr);
 }
 
 }  // namespace
@@ -357,70 +331,51 @@ std::vector<BasinSample> evaluate_basin_samples(const PoincareMapFactory& factor
   }
   if (resumed) *resumed = from_checkpoint;
 
+  const auto n_total = static_cast<long>(indices.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  std::atomic<long> computed{0};
+  const auto report = [&](bool finished) {
+    if (!options.on_progress) return;
+    BasinProgress p;
+    p.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const long c = computed.load();
+    p.done = finished ? n_total : from_checkpoint + c;
+    p.total = n_total;
+    p.rate = p.elapsed_seconds > 0 ? static_cast<double>(c) / p.elapsed_seconds : 0.0;
+    p.finished = finished;
+    options.on_progress(p);
+  };
+
   std::vector<BasinSample> out(indices.size());
   for (size_t pos = 0; pos < indices.size(); ++pos) out[pos] = all[static_cast<size_t>(indices[pos])];
-  if (pending.empty()) return out;
+  if (pending.empty()) {
+    report(true);
+    return out;
+  }
 
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1, static_cast<int>(std::min<size_t>(pending.size(), 1024)));
-  for (int t = 1; t < threads; ++t) {
+  // One map per worker, built here on the calling thread (the factory need not be thread-safe).
+  const int workers = static_cast<int>(
+      std::min<long>({resolve_threads(options.threads), static_cast<long>(pending.size()), 1024L}));
+  for (int t = 1; t < workers; ++t) {
     maps.push_back(factory());
     if (!maps.back()) throw std::invalid_argument("basin: the map factory returned null");
     prepare_map(*maps.back(), orbit_state);
   }
-
-  std::atomic<size_t> next{0};
-  std::atomic<long> computed{0};
-  std::atomic<bool> stop{false};
-  std::mutex mutex;
-  std::condition_variable finished;
-  int running = threads;
-  std::exception_ptr error;
-  const auto worker = [&](PoincareMap& map) {
-    try {
-      for (;;) {
-        if (stop.load(std::memory_order_relaxed)) break;
-        const size_t j = next.fetch_add(1, std::memory_order_relaxed);
-        if (j >= pending.size()) break;
-        const auto pos = static_cast<size_t>(pending[j]);
-        const long index = indices[pos];
-        const BasinSample s = evaluate_sample(map, zstar, options, points, index);
-        out[pos] = s;
-        if (checkpoint) checkpoint->append(index, s);
-        computed.fetch_add(1, std::memory_order_relaxed);
-      }
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      stop = true;
-    }
-    const std::lock_guard<std::mutex> lock(mutex);
-    --running;
-    finished.notify_all();
+  // Every sample's outcome depends only on the sample, so which worker computes it does not
+  // matter for the result; parallel_for's fixed assignment keeps the runs reproducible anyway.
+  const auto body = [&](long j, int worker) {
+    const auto pos = static_cast<size_t>(pending[static_cast<size_t>(j)]);
+    const long index = indices[pos];
+    const BasinSample s = evaluate_sample(*maps[static_cast<size_t>(worker)], zstar, options, points, index);
+    out[pos] = s;
+    if (checkpoint) checkpoint->append(index, s);
+    computed.fetch_add(1, std::memory_order_relaxed);
   };
-
-  const bool show = options.progress && ::isatty(STDERR_FILENO) == 1;
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  const auto n_total = static_cast<long>(indices.size());
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<size_t>(threads));
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, std::ref(*maps[static_cast<size_t>(t)]));
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    while (running > 0) {
-      finished.wait_for(lock, std::chrono::milliseconds(200), [&] { return running == 0; });
-      if (show && running > 0) {
-        const long c = computed.load();
-        draw_progress(from_checkpoint + c, n_total, c, elapsed(), false);
-      }
-    }
-  }
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  if (show) draw_progress(n_total, n_total, computed.load(), elapsed(), true);
+  ParallelTicker ticker;
+  if (options.on_progress) ticker.tick = [&] { report(false); };
+  ticker.interval_seconds = options.progress_interval;
+  parallel_for(static_cast<long>(pending.size()), workers, body, ticker);
+  report(true);
   return out;
 }
 

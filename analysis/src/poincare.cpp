@@ -125,6 +125,9 @@ PoincareReturn PoincareMap::evaluate(const Vector& x, double t0) {
       out.message = msg.str();
       out.return_time = r.status.time - t0;
       out.state = r.final_state;
+      out.guard = r.status.guard;
+      out.guard_name = r.status.guard_name;
+      out.guard_mode = r.status.guard_mode;
     };
     switch (r.status.reason) {
       case hybrid::StopReason::kTerminalEvent: {
@@ -155,6 +158,9 @@ PoincareReturn PoincareMap::evaluate(const Vector& x, double t0) {
         return out;
       case hybrid::StopReason::kSolverFailure:
         fail(ReturnFailure::kSolverFailure, r.status.message);
+        return out;
+      case hybrid::StopReason::kObserverStop:  // not reached: the map passes no observer
+        fail(ReturnFailure::kNoReturn, r.status.message);
         return out;
     }
   }

@@ -53,6 +53,18 @@ std::string_view to_string(SampleClass c);
 /// The inverse of to_string(SampleClass); nullopt for any other text.
 std::optional<SampleClass> parse_sample_class(std::string_view text);
 
+/// How far a basin computation has got, for BasinOptions::on_progress.
+struct BasinProgress {
+  long done = 0;                 ///< samples finished, those taken from the checkpoint included
+  long total = 0;                ///< samples of this call (the `indices` of evaluate_basin_samples)
+  double elapsed_seconds = 0.0;  ///< [s] wall time since the sampling began
+  double rate = 0.0;             ///< [1/s] samples computed by this call per second (checkpoint excluded)
+  bool finished = false;         ///< the last call of the run: done == total
+};
+
+/// Receives BasinProgress reports (see BasinOptions::on_progress).
+using BasinProgressCallback = std::function<void(const BasinProgress&)>;
+
 /// Settings of `basin_of_attraction`; `validate()` throws std::invalid_argument on nonsense.
 struct BasinOptions {
   BasinSampling sampling = BasinSampling::kGrid;
@@ -74,7 +86,7 @@ struct BasinOptions {
   /// measured: the grid line parallel to it nearest the orbit in the other axes.
   int line_axis = 0;
 
-  int threads = 1;  ///< worker threads (>= 1); 0: std::thread::hardware_concurrency()
+  int threads = 1;  ///< worker threads (>= 1); 0: all cores (resolve_threads, parallel.hpp)
   /// Optional checkpoint file: finished samples are appended to it (one flushed line each) and
   /// a run with the same options skips the samples it holds. Empty: none.
   std::filesystem::path checkpoint;
@@ -82,8 +94,13 @@ struct BasinOptions {
   /// the orbit and the Poincaré-map settings (e.g. the model's name and parameters, which the
   /// library cannot see): a checkpoint with another hash is refused.
   std::string checkpoint_tag;
-  /// A progress bar (samples done/total, rate, ETA) on stderr — only when stderr is a terminal.
-  bool progress = true;
+  /// Progress reports (the library draws nothing; `stride basin` draws a bar from them). Called
+  /// from the calling thread only, never concurrently: at most every `progress_interval` while
+  /// samples are computed, and once at the end with done == total and `finished` (also when
+  /// every sample came from the checkpoint). Not called at the end when the run throws. Empty:
+  /// no reports.
+  BasinProgressCallback on_progress;
+  double progress_interval = 0.2;  ///< [s] minimum time between two reports while running (>= 0)
 
   /// Number of samples the options describe.
   [[nodiscard]] long sample_count() const;
@@ -150,7 +167,7 @@ hybrid::Matrix basin_sample_points(const BasinOptions& options);
 /// along the axes, then up to `max_steps` map iterations, classified as in SampleClass.
 /// Returns the outcomes in the order of `indices`. Uses `options.threads` workers (each its own
 /// map from `factory`, chart reference at `orbit_state`), the checkpoint (finished samples are
-/// skipped and appended) and the progress bar. `resumed`, if given, receives the number of
+/// skipped and appended) and `options.on_progress`. `resumed`, if given, receives the number of
 /// samples taken from the checkpoint.
 /// \throws std::invalid_argument for invalid options, an axis outside the chart, an index out
 ///   of range, or an orbit state off the section; std::runtime_error for a checkpoint that

@@ -3,6 +3,7 @@
 /// Numerical Poincaré maps of a hybrid system, computed by full simulation.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,13 @@ struct PoincareReturn {
   hybrid::Vector state;      ///< the state at the k-th crossing (full coordinates), if returned
   double return_time = 0.0;  ///< time from the start to the k-th crossing
   int events = 0;            ///< events passed, the section crossings included
+  /// The guard that ended a failed return, typed (never parse `message`): for kFell the failure
+  /// guard that fired; for kZeno, and kNoReturn by the event limit, the guard of the last event;
+  /// for kNonFinite the guard whose reset returned NaN/Inf (hybrid::SimulationStatus::guard).
+  /// Empty when the map returned or nothing guard-related ended it.
+  std::optional<int> guard;  ///< index in the guard list of mode `guard_mode` (section system)
+  std::string guard_name;    ///< name of `guard` ("" when empty)
+  int guard_mode = -1;       ///< the mode `guard` belongs to; −1 when empty
   [[nodiscard]] bool ok() const { return failure == ReturnFailure::kNone; }
 };
 

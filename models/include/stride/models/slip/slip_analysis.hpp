@@ -221,7 +221,6 @@ inline analysis::BasinResult passive_basin_slice(const SlipParams& params, const
   bo.resolution = {resolution, resolution};
   bo.max_steps = max_steps;
   bo.tolerance = 1e-6;
-  bo.progress = false;
   return analysis::basin_of_attraction(factory, gait.midstance_state, bo);
 }
 
@@ -256,7 +255,6 @@ inline analysis::BasinResult vslip_basin_slice(const SlipParams& params,
   bo.resolution = {resolution, resolution};
   bo.max_steps = max_steps;
   bo.tolerance = tolerance;
-  bo.progress = false;
   return analysis::basin_of_attraction(factory, orbit, bo);
 }
 
