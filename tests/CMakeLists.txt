@@ -13,6 +13,7 @@ stride_add_test_executable(hybrid_tests
   hybrid/autodiff_test.cpp
   hybrid/bouncing_ball_test.cpp
   hybrid/event_semantics_test.cpp
+  hybrid/observer_test.cpp
   hybrid/edge_cases_test.cpp
   hybrid/cvode_roberts_test.cpp
   hybrid/port_hamiltonian_test.cpp
@@ -25,6 +26,8 @@ stride_add_test_executable(analysis_tests
   analysis/basin_test.cpp
   analysis/continuation_test.cpp
   analysis/orbit_test.cpp
+  analysis/parallel_test.cpp
+  analysis/poincare_test.cpp
   analysis/sampling_test.cpp)
 
 # find_package(Stride) from a separate project against an installed copy.

@@ -73,7 +73,6 @@ BasinOptions speed_line(double lower, double upper, int resolution) {
   o.resolution = {resolution};
   o.max_steps = 60;
   o.tolerance = 1e-6;
-  o.progress = false;
   return o;
 }
 
@@ -172,7 +171,6 @@ TEST(RimlessWheelBasin, SliceWithFallsHasTheAnalyticCounts) {
   o.upper = {2.5, 1.0};
   o.resolution = {11, 5};  // θ̇⁻ step 0.2: 0.5, 0.7, ..., 2.5
   o.max_steps = 60;
-  o.progress = false;
   const auto r = analysis::basin_of_attraction(decay_factory(p), decay_orbit(p), o);
   ASSERT_EQ(r.samples.size(), 55u);
   long fell_expected = 0;
@@ -316,7 +314,6 @@ TEST(BasinThreads, ResultIsBitIdenticalForOneTwoAndThreeThreads) {
   o.upper = {3.0, 0.5};
   o.samples = 90;
   o.max_steps = 40;
-  o.progress = false;
   std::vector<analysis::BasinResult> runs;
   for (const int threads : {1, 2, 3}) {
     o.threads = threads;
@@ -490,6 +487,47 @@ TEST(BasinCheckpoint, TornLastLineIsDroppedAndOtherRunsAreRefused) {
     EXPECT_NE(std::string(e.what()).find("is not a stride basin checkpoint"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(o.checkpoint.parent_path());
+}
+
+// --- Progress reports --------------------------------------------------------------------------
+// on_progress is called from the calling thread only, with done never decreasing, and exactly
+// once at the end with done == total == the number of samples and finished set — on one and
+// on two threads (the slow wheel makes the run last long enough for reports while it works).
+TEST(BasinProgress, ReportsFromTheCallingThreadEndWithDoneEqualTotal) {
+  const models::RimlessWheelParams p;
+  for (const int threads : {1, 2}) {
+    BasinOptions o = speed_line(0.0, 4.0, 24);
+    o.threads = threads;
+    o.progress_interval = 0.005;
+    std::vector<analysis::BasinProgress> reports;
+    std::vector<std::thread::id> callers;
+    o.on_progress = [&](const analysis::BasinProgress& r) {
+      reports.push_back(r);
+      callers.push_back(std::this_thread::get_id());
+    };
+    const auto r = analysis::basin_of_attraction(slow_rimless_factory(p), rimless_orbit(p), o);
+    ASSERT_FALSE(reports.empty());
+    const analysis::BasinProgress& last = reports.back();
+    EXPECT_TRUE(last.finished);
+    EXPECT_EQ(last.done, 24);
+    EXPECT_EQ(last.total, 24);
+    EXPECT_GT(last.rate, 0.0);
+    EXPECT_NEAR(last.rate, 24.0 / last.elapsed_seconds, 1e-9 * last.rate);
+    EXPECT_EQ(r.computed, 24);
+    for (size_t k = 0; k < reports.size(); ++k) {
+      EXPECT_EQ(callers[k], std::this_thread::get_id()) << "report " << k;
+      EXPECT_EQ(reports[k].finished, k + 1 == reports.size()) << "report " << k;
+      EXPECT_LE(reports[k].done, reports[k].total);
+      if (k > 0) {
+        EXPECT_GE(reports[k].done, reports[k - 1].done);
+        EXPECT_GE(reports[k].elapsed_seconds, reports[k - 1].elapsed_seconds);
+      }
+    }
+    EXPECT_GT(reports.size(), 1u) << "threads " << threads << ": no report while running";
+  }
+  BasinOptions bad = speed_line(0.0, 4.0, 3);
+  bad.progress_interval = -1.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
 TEST(BasinCsv, OneRowPerSample) {
