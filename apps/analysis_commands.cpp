@@ -1,8 +1,11 @@
 #include "analysis_commands.hpp"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -10,7 +13,6 @@
 #include <limits>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include "error.hpp"
 #include "json.hpp"
@@ -19,6 +21,7 @@
 #include "python_script.hpp"
 #include "report.hpp"
 #include "stride/analysis/continuation.hpp"
+#include "stride/analysis/parallel.hpp"
 
 namespace stride::cli {
 namespace {
@@ -135,6 +138,36 @@ options:
   -h, --help               show this help
 
 )";
+
+/// m:ss or h:mm:ss; "--:--" for an unknown (negative or infinite) duration.
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const long t = std::lround(seconds);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+/// The `stride basin` progress bar (samples done/total, rate, ETA), redrawn in place on stderr
+/// from the library's progress reports; none when stderr is not a terminal.
+analysis::BasinProgressCallback stderr_progress_bar() {
+  if (::isatty(STDERR_FILENO) != 1) return {};
+  return [](const analysis::BasinProgress& p) {
+    constexpr int kWidth = 30;
+    const double frac = p.total > 0 ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
+    const int filled = static_cast<int>(frac * kWidth);
+    const double eta = p.rate > 0 ? static_cast<double>(p.total - p.done) / p.rate : -1.0;
+    std::string bar(static_cast<size_t>(filled), '#');
+    bar.append(static_cast<size_t>(kWidth - filled), '.');
+    std::fprintf(stderr, "\rbasin [%s] %ld/%ld samples  %.1f/s  %s %s\033[K%s", bar.c_str(), p.done, p.total,
+                 p.rate, p.finished ? "elapsed" : "ETA",
+                 format_duration(p.finished ? p.elapsed_seconds : eta).c_str(), p.finished ? "\n" : "");
+    std::fflush(stderr);
+  };
+}
 
 /// Loads the scenario of a one-positional analysis command and checks that it has [analysis].
 Scenario load_analysis_scenario(const Arguments& a, std::string_view command) {
@@ -346,7 +379,7 @@ BasinJob make_basin_job(const Scenario& s, const std::filesystem::path& out_dir)
   job.out_dir = out_dir;
   job.options = s.basin->options;
   job.options.checkpoint_tag = checkpoint_tag(s);
-  job.options.progress = false;
+  job.options.on_progress = nullptr;
   try {
     job.factory = analysis::make_map_factory(s.instance.system, s.analysis->section, poincare_options(s));
   } catch (const std::invalid_argument& e) {
@@ -390,7 +423,7 @@ bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool pr
   job = make_basin_job(s, out_dir_of(a));
   if (threads) job.options.threads = *threads;
   if (a.options.contains("--checkpoint")) job.options.checkpoint = a.options.at("--checkpoint");
-  job.options.progress = true;
+  job.options.on_progress = stderr_progress_bar();
   return true;
 }
 
@@ -418,7 +451,7 @@ std::string write_basin_files(const BasinJob& job, const analysis::PeriodicOrbit
     throw RuntimeFailure(e.what());
   }
   const long n = static_cast<long>(r.samples.size());
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = analysis::resolve_threads(o.threads);
   const double rate = r.wall_seconds > 0 ? static_cast<double>(r.computed) / r.wall_seconds : 0.0;
   {
     std::ofstream out = open_output(json_path);
@@ -494,7 +527,7 @@ int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
   const std::vector<std::string>& names = s.basin->axis_names;
   const std::string figure = write_basin_files(job, orbit, r, ranks, true);
   const long n = static_cast<long>(r.samples.size());
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = analysis::resolve_threads(o.threads);
   const double rate = r.wall_seconds > 0 ? static_cast<double>(r.computed) / r.wall_seconds : 0.0;
 
   std::ostringstream line;

@@ -121,7 +121,7 @@ int command_basin_mpi(const std::vector<std::string>& args) {
   }
   if (const int c = mpi.agree(code, error)) return c;
   if (!run) return kExitOk;  // --help, printed by rank 0
-  if (rank != 0) job.options.progress = false;
+  if (rank != 0) job.options.on_progress = nullptr;
   if (!job.options.checkpoint.empty()) job.options.checkpoint += ".rank" + std::to_string(rank);
 
   // 2. The orbit, on rank 0, broadcast bit for bit.
