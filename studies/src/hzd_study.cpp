@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
+#include <memory>
 
+#include "stride/analysis/parallel.hpp"
 #include "stride/analysis/poincare.hpp"
 #include "stride/studies/text.hpp"
 
@@ -66,19 +67,16 @@ std::vector<HzdBasinSample> basin_line(const FiveLinkWalker& walker, double l1_s
   const int points = o.basin_points;
   const double lo = o.basin_lower * l1_star, hi = o.basin_upper * l1_star;
   std::vector<HzdBasinSample> samples(static_cast<std::size_t>(points));
-  auto work = [&](int first, int stride) {
-    analysis::PoincareMap map(walker.system(), impact_section(), map_options(simulator));
-    for (int i = first; i < points; i += stride) {
-      const double l1 = lo + (hi - lo) * i / (points - 1);
-      samples[static_cast<std::size_t>(i)] = classify(walker, map, l1, l1_star, o.basin_steps, o.basin_tolerance);
-    }
-  };
-  const int threads =
-      o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
-  work(0, threads);
-  for (auto& t : pool) t.join();
+  // One Poincaré map (its simulator workspace) per worker.
+  const int workers = std::min(analysis::resolve_threads(o.threads), points);
+  std::vector<std::unique_ptr<analysis::PoincareMap>> maps;
+  for (int w = 0; w < workers; ++w)
+    maps.push_back(std::make_unique<analysis::PoincareMap>(walker.system(), impact_section(), map_options(simulator)));
+  analysis::parallel_for(points, workers, [&](long i, int worker) {
+    const double l1 = lo + (hi - lo) * static_cast<double>(i) / (points - 1);
+    samples[static_cast<std::size_t>(i)] =
+        classify(walker, *maps[static_cast<std::size_t>(worker)], l1, l1_star, o.basin_steps, o.basin_tolerance);
+  });
   return samples;
 }
 
