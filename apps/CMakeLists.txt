@@ -1,12 +1,15 @@
 # The `stride` command line program: `stride simulate`, `report`, `models`, `orbit`, `floquet`,
 # `basin`, `continue`.
 find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 CONFIG REQUIRED)
 
 add_executable(stride_cli
   main.cpp
   analysis_commands.cpp
-  args.cpp
   claims.cpp
+  command_line.cpp
+  commands.cpp
+  help_text.cpp
   hzd_study.cpp
   json.cpp
   output.cpp
@@ -15,12 +18,15 @@ add_executable(stride_cli
   run.cpp
   mpi_basin.cpp
   scenario.cpp
+  scenario_analysis.cpp
+  scenario_solver.cpp
+  scenario_toml.cpp
   stability.cpp
   study.cpp
   visser_study.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::models Stride::analysis tomlplusplus::tomlplusplus
-                                         stride_warnings)
+                                         CLI11::CLI11 stride_warnings)
 # Optional MPI (Debian's OpenMPI: libopenmpi-dev, openmpi-bin): `stride basin` under mpirun
 # spreads the samples over the ranks. The library stays MPI-free; only mpi_basin.cpp uses it.
 option(STRIDE_ENABLE_MPI "Build `stride basin` with MPI support when OpenMPI is found" ON)

@@ -1,7 +1,6 @@
 #include "analysis_commands.hpp"
 
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -23,141 +22,17 @@
 namespace stride::cli {
 namespace {
 
-constexpr std::string_view kAnalysisFormat =
-    R"(Analysis tables of the scenario file (see scenarios/rimless_wheel.toml):
-  [analysis]                         required by orbit, floquet, basin and continue
-  section_mode = "stance"            mode of the Poincaré section
-  section_guard = "impact"           the section is this guard's surface (pre-event states)
-  guess = [0.4727, 1.5]              full state near the section, in section_mode
-  crossings = 1                      k: period-k orbits (returns per map evaluation)
-  max_time = 20.0                    [s] per crossing before "no return"
-  failure_guards = ["roll_back"]     guards that mean the system fell
-  chart_drop = -1                    state coordinate the chart drops (-1: automatic)
-  jacobian = "variational"           "variational" | "finite_differences" (Newton and monodromy)
-  both_methods = false               monodromy by the other method too
-  solver = "stride"                  "stride" (damped Newton) | "kinsol"
-  tolerance = 1e-10                  on |P(z) - z| relative to max(1, |z|)
-  max_iterations = 40
-  line_search = true
-  max_halvings = 10
-  [basin]                            required by basin
-  sampling = "grid"                  "grid" | "random" | "halton"
-  axes = ["theta_dot"]               chart coordinates varied (names or indices), others at the orbit
-  ranges = [[0.0, 4.0]]              [lower, upper] per axis (absolute chart coordinates)
-  resolution = [401]                 grid points per axis (grid)
-  samples = 1000                     number of points (random, halton)
-  seed = 1                           random
-  steps = 60                         Poincaré-map iterations per sample
-  tolerance = 1e-6                   converged when within this of the orbit (chart, max-norm)
-  divergence_bound = 1e3             farther from the orbit than this: no_return (default: none)
-  line_axis = 0                      index into axes of the line of the basin extent (grid)
-  threads = 1                        default of --threads (0: all cores)
-  [continuation]                     required by continue
-  parameter = "slope"                a model parameter (see `stride models`)
-  start = 0.04
-  stop = 0.2
-  steps = 16                         intervals: steps + 1 orbits
-)";
-
-constexpr std::string_view kOrbitUsage =
-    R"(usage: stride orbit SCENARIO.toml [--out DIR] [--backend cvode|odeint]
-
-Finds the periodic orbit of the scenario's [analysis] section: damped Newton on P(z) - z in the
-section's chart, from `guess`, with P the Poincaré map computed by simulating the full model.
-Writes DIR/<name>_orbit.json (default DIR "out"): converged, reason, state, chart_state, period,
-monodromy (and monodromy_other with both_methods), multipliers [[re, im], ...], spectral_radius,
-verdict (stable | unstable), residual_history, iterations, map_evaluations; prints one line.
-Exit codes: 0 converged, 1 not converged or runtime failure (the JSON is still written), 2 bad input.
-
-options:
-  --out DIR                output directory (created if needed)
-  --backend NAME           override [solver] backend: cvode | odeint
-  -h, --help               show this help
-
-)";
-
-constexpr std::string_view kFloquetUsage =
-    R"(usage: stride floquet SCENARIO.toml [--out DIR] [--backend cvode|odeint]
-
-Finds the periodic orbit of [analysis] as `stride orbit` does and computes its monodromy matrix
-both ways — (b) variational equations with the saltation matrix at every event and (a) central
-differences of the Poincaré map — with the Floquet multipliers of each, their relative
-difference, the full-state multipliers (the trivial one identified) and the convergence rate.
-Writes DIR/<name>_floquet.json (default DIR "out") and prints one line. Exit codes as orbit.
-
-options:
-  --out DIR                output directory (created if needed)
-  --backend NAME           override [solver] backend: cvode | odeint
-  -h, --help               show this help
-
-)";
-
-constexpr std::string_view kBasinUsage =
-    R"(usage: stride basin SCENARIO.toml [--out DIR] [--threads N] [--checkpoint FILE] [--backend cvode|odeint]
-
-Finds the periodic orbit of [analysis], samples initial conditions on its section as [basin]
-says, iterates the Poincaré map from each (full simulation) and classifies it: converged, fell,
-no_return, zeno, solver_failure, not_converged, off_section. Writes into DIR (default "out"):
-  <name>_basin.csv    index,<axes>,class,steps,distance: one row per sample
-  <name>_basin.json   orbit, options, per-class counts, basin fraction, the extent [lo, hi] along
-                      the line through the orbit and the relative basin size s_B = (hi - lo)/|z*|
-                      (Bauer et al. 2016, eq. (62)), samples/s
-  <name>_basin.png    the classified line or slice (scripts/plot_basin.py; skipped, with a note,
-                      without /usr/bin/python3 and matplotlib; $STRIDE_PYTHON overrides it)
-A progress bar goes to stderr when it is a terminal. The result is the same for any --threads.
-Under `mpirun -np N stride basin ...` (a build with MPI) rank r computes samples r, r+N, ... and
-rank 0 writes the same files as a serial run.
-
-options:
-  --out DIR                output directory (created if needed)
-  --threads N              worker threads per process (default [basin] threads, else 1; 0: all cores)
-  --checkpoint FILE        append finished samples to FILE and skip those it already holds, so
-                           that a killed run (SIGINT, SIGKILL) resumes; a FILE from another run
-                           (other scenario or options) is refused. Under MPI: FILE.rank<r>.
-  --backend NAME           override [solver] backend: cvode | odeint
-  -h, --help               show this help
-
-)";
-
-constexpr std::string_view kContinueUsage =
-    R"(usage: stride continue SCENARIO.toml [--out DIR] [--backend cvode|odeint]
-
-Natural-parameter continuation of the periodic orbit of [analysis] in the model parameter of
-[continuation], from start to stop in `steps` intervals; each orbit's guess is the previous
-orbit (extrapolated). Writes DIR/<name>_continuation.json (per point: parameter, converged, state,
-period, multipliers [[re, im], ...], spectral_radius, stable, bifurcation: none | fold |
-period_doubling | neimark_sacker) and DIR/<name>_continuation.csv, and prints one line.
-Exit codes: 0 every point converged, 1 the continuation stopped early (files still written), 2 bad input.
-
-options:
-  --out DIR                output directory (created if needed)
-  --backend NAME           override [solver] backend: cvode | odeint
-  -h, --help               show this help
-
-)";
-
-/// Loads the scenario of a one-positional analysis command and checks that it has [analysis].
-Scenario load_analysis_scenario(const Arguments& a, std::string_view command) {
-  if (a.positional.size() != 1) {
-    throw InputError(
-        a.positional.empty()
-            ? std::string(command) + " needs a scenario file (see stride " + std::string(command) + " --help)"
-            : std::string(command) + " takes one scenario file, got " + std::to_string(a.positional.size()));
-  }
-  if (a.options.contains("--backend")) parse_backend(a.options.at("--backend"));
-  Scenario s = load_scenario(a.positional.front());
-  if (a.options.contains("--backend")) override_backend(s, a.options.at("--backend"));
+/// Loads the scenario of an analysis command and checks that it has [analysis].
+Scenario load_analysis_scenario(const ScenarioArguments& a, std::string_view command) {
+  if (a.backend) parse_backend(*a.backend);  // before reading the file
+  Scenario s = load_scenario(a.scenario);
+  if (a.backend) override_backend(s, *a.backend);
   if (!s.analysis) {
     throw InputError(s.path.string() +
                      ": missing table [analysis] (section_mode, section_guard, guess), needed by stride " +
                      std::string(command));
   }
   return s;
-}
-
-std::filesystem::path out_dir_of(const Arguments& a) {
-  return a.options.contains("--out") ? std::filesystem::path(a.options.at("--out"))
-                                     : std::filesystem::path("out");
 }
 
 std::ofstream open_output(const std::filesystem::path& path) {
@@ -265,15 +140,10 @@ void write_orbit_fields(JsonWriter& json, const Scenario& s, const analysis::Per
   json.end_array();
 }
 
-int orbit_command(const std::vector<std::string>& args, bool floquet) {
+int orbit_command(const ScenarioArguments& a, bool floquet) {
   const std::string_view command = floquet ? "floquet" : "orbit";
-  const Arguments a = parse_arguments(args, command, {"--out", "--backend"});
-  if (a.help) {
-    std::cout << (floquet ? kFloquetUsage : kOrbitUsage) << kAnalysisFormat;
-    return kExitOk;
-  }
   const Scenario s = load_analysis_scenario(a, command);
-  const std::filesystem::path out_dir = out_dir_of(a);
+  const std::filesystem::path& out_dir = a.out_dir;
   make_output_dir(out_dir);
   analysis::OrbitOptions options = s.analysis->orbit;
   if (floquet) options.both_methods = true;
@@ -365,33 +235,17 @@ analysis::BasinResult compute_basin(const BasinJob& job, const analysis::Periodi
   }
 }
 
-int command_orbit(const std::vector<std::string>& args) { return orbit_command(args, false); }
-int command_floquet(const std::vector<std::string>& args) { return orbit_command(args, true); }
+int command_orbit(const ScenarioArguments& args) { return orbit_command(args, false); }
+int command_floquet(const ScenarioArguments& args) { return orbit_command(args, true); }
 
-bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool print_help) {
-  const Arguments a = parse_arguments(args, "basin", {"--out", "--backend", "--threads", "--checkpoint"});
-  if (a.help) {
-    if (print_help) std::cout << kBasinUsage << kAnalysisFormat;
-    return false;
-  }
-  std::optional<int> threads;
-  if (a.options.contains("--threads")) {
-    const std::string& t = a.options.at("--threads");
-    int n = -1;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), n);
-    if (ec != std::errc() || end != t.data() + t.size() || n < 0 || n > 1024) {
-      throw InputError("--threads must be an integer in [0, 1024], got '" + one_line(t) + "'");
-    }
-    threads = n;
-  }
+void load_basin_job(const BasinArguments& a, BasinJob& job) {
   const Scenario s = load_analysis_scenario(a, "basin");
   if (!s.basin)
     throw InputError(s.path.string() + ": missing table [basin] (axes, ranges, ...), needed by stride basin");
-  job = make_basin_job(s, out_dir_of(a));
-  if (threads) job.options.threads = *threads;
-  if (a.options.contains("--checkpoint")) job.options.checkpoint = a.options.at("--checkpoint");
+  job = make_basin_job(s, a.out_dir);
+  if (a.threads) job.options.threads = *a.threads;
+  if (a.checkpoint) job.options.checkpoint = a.checkpoint->string();
   job.options.progress = true;
-  return true;
 }
 
 analysis::PeriodicOrbit find_job_orbit(const BasinJob& job) {
@@ -524,26 +378,21 @@ int finish_basin_job(const BasinJob& job, const analysis::PeriodicOrbit& orbit,
   return kExitOk;
 }
 
-int command_basin(const std::vector<std::string>& args) {
+int command_basin(const BasinArguments& args) {
   if (launched_by_mpirun()) return command_basin_mpi(args);
   return command_basin_serial(args);
 }
 
-int command_basin_serial(const std::vector<std::string>& args) {
+int command_basin_serial(const BasinArguments& args) {
   BasinJob job;
-  if (!load_basin_job(args, job)) return kExitOk;
+  load_basin_job(args, job);
   make_output_dir(job.out_dir);
   const analysis::PeriodicOrbit orbit = find_job_orbit(job);
   const analysis::BasinResult result = compute_basin(job, orbit);
   return finish_basin_job(job, orbit, result, 1);
 }
 
-int command_continue(const std::vector<std::string>& args) {
-  const Arguments a = parse_arguments(args, "continue", {"--out", "--backend"});
-  if (a.help) {
-    std::cout << kContinueUsage << kAnalysisFormat;
-    return kExitOk;
-  }
+int command_continue(const ScenarioArguments& a) {
   const Scenario s = load_analysis_scenario(a, "continue");
   if (!s.continuation) {
     throw InputError(
@@ -551,7 +400,7 @@ int command_continue(const std::vector<std::string>& args) {
         ": missing table [continuation] (parameter, start, stop, steps), needed by stride continue");
   }
   const ContinuationConfig& c = *s.continuation;
-  const std::filesystem::path out_dir = out_dir_of(a);
+  const std::filesystem::path& out_dir = a.out_dir;
   make_output_dir(out_dir);
   const models::ModelInfo& info = models::find_model(s.model);
   const analysis::SystemFamily family = [&](double p) {

@@ -17,25 +17,25 @@ namespace stride::cli {
 
 /// `stride orbit SCENARIO.toml [--out DIR] [--backend B]`: the periodic orbit (damped Newton on
 /// the Poincaré map of [analysis]) → <name>_orbit.json. Exit 1 if Newton does not converge.
-int command_orbit(const std::vector<std::string>& args);
+int command_orbit(const ScenarioArguments& args);
 
 /// `stride floquet SCENARIO.toml [--out DIR] [--backend B]`: the orbit with its monodromy by
 /// both methods (variational with saltation matrices, central differences), both sets of
 /// Floquet multipliers and the full-state ones → <name>_floquet.json.
-int command_floquet(const std::vector<std::string>& args);
+int command_floquet(const ScenarioArguments& args);
 
 /// `stride basin SCENARIO.toml [--out DIR] [--threads N] [--checkpoint FILE] [--backend B]`:
 /// the orbit, then its basin of [basin] (analysis::basin_of_attraction) → <name>_basin.csv,
 /// <name>_basin.json and <name>_basin.png (scripts/plot_basin.py). Under `mpirun` (when built
 /// with MPI) the samples are spread over the ranks (see mpi_basin.hpp).
-int command_basin(const std::vector<std::string>& args);
+int command_basin(const BasinArguments& args);
 
 /// `stride basin` in this process only (what command_basin does outside mpirun).
-int command_basin_serial(const std::vector<std::string>& args);
+int command_basin_serial(const BasinArguments& args);
 
 /// `stride continue SCENARIO.toml [--out DIR] [--backend B]`: natural-parameter continuation
 /// of the orbit in [continuation] parameter → <name>_continuation.json and .csv.
-int command_continue(const std::vector<std::string>& args);
+int command_continue(const ScenarioArguments& args);
 
 /// Everything `stride basin` needs before it samples, shared by the serial and MPI runs.
 struct BasinJob {
@@ -45,9 +45,9 @@ struct BasinJob {
   analysis::PoincareMapFactory factory;
 };
 
-/// Parses `stride basin` arguments and loads the scenario. Returns false for --help (after
-/// printing it if `print_help`). \throws InputError on bad input.
-bool load_basin_job(const std::vector<std::string>& args, BasinJob& job, bool print_help = true);
+/// Loads the scenario of `stride basin` and applies --threads and --checkpoint.
+/// \throws InputError on bad input.
+void load_basin_job(const BasinArguments& args, BasinJob& job);
 
 /// Finds the orbit of the job's [analysis]. \throws RuntimeFailure (one line) if it does not
 /// converge.

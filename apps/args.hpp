@@ -1,25 +1,26 @@
 #pragma once
 /// \file args.hpp
-/// Command-line arguments of one `stride` command: positionals and `--name VALUE` options.
+/// The typed command-line arguments of the `stride` commands, filled in by the CLI11 parser of
+/// command_line.cpp (which also checks them: one scenario file, non-empty values, --threads in
+/// range) and read by the commands.
 
-#include <initializer_list>
-#include <map>
+#include <filesystem>
+#include <optional>
 #include <string>
-#include <string_view>
-#include <vector>
 
 namespace stride::cli {
 
-/// Parsed command-line arguments of one command.
-struct Arguments {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-  bool help = false;
+/// `stride simulate | orbit | floquet | continue SCENARIO.toml [--out DIR] [--backend NAME]`.
+struct ScenarioArguments {
+  std::filesystem::path scenario;           ///< the scenario file
+  std::filesystem::path out_dir = "out";    ///< --out
+  std::optional<std::string> backend;       ///< --backend, checked by parse_backend before loading
 };
 
-/// Splits `args` into positionals and `--name VALUE` / `--name=VALUE` options out of
-/// `allowed`. \throws InputError for unknown options or missing values.
-Arguments parse_arguments(const std::vector<std::string>& args, std::string_view command,
-                          std::initializer_list<std::string_view> allowed);
+/// `stride basin`: ScenarioArguments plus --threads and --checkpoint.
+struct BasinArguments : ScenarioArguments {
+  std::optional<int> threads;                       ///< --threads, in [0, 1024] (0: all cores)
+  std::optional<std::filesystem::path> checkpoint;  ///< --checkpoint FILE
+};
 
 }  // namespace stride::cli

@@ -24,6 +24,21 @@ bool mpi_enabled() {
 #endif
 }
 
+namespace {
+
+/// World size and rank from the launcher's environment (before MPI_Init, or without MPI).
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::atoi(v) : fallback;
+}
+
+}  // namespace
+
+bool secondary_rank() {
+  return launched_by_mpirun() &&
+         env_int("OMPI_COMM_WORLD_RANK", env_int("PMIX_RANK", env_int("PMI_RANK", 0))) != 0;
+}
+
 bool launched_by_mpirun() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
     if (const char* v = std::getenv(name); v && *v) return true;
@@ -33,17 +48,7 @@ bool launched_by_mpirun() {
 
 #ifndef STRIDE_WITH_MPI
 
-namespace {
-
-/// World size and rank from the launcher's environment (for builds without MPI).
-int env_int(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? std::atoi(v) : fallback;
-}
-
-}  // namespace
-
-int command_basin_mpi(const std::vector<std::string>& args) {
+int command_basin_mpi(const BasinArguments& args) {
   const int size = env_int("OMPI_COMM_WORLD_SIZE", env_int("PMI_SIZE", 1));
   if (size <= 1) return command_basin_serial(args);
   // Every rank would compute everything and write the same files: refuse, on rank 0 only.
@@ -100,7 +105,7 @@ class MpiSession {
 
 }  // namespace
 
-int command_basin_mpi(const std::vector<std::string>& args) {
+int command_basin_mpi(const BasinArguments& args) {
   const MpiSession mpi;
   const int rank = mpi.rank();
   const int size = mpi.size();
@@ -109,9 +114,8 @@ int command_basin_mpi(const std::vector<std::string>& args) {
   BasinJob job;
   int code = 0;
   std::string error;
-  bool run = true;
   try {
-    run = load_basin_job(args, job, rank == 0);
+    load_basin_job(args, job);
   } catch (const InputError& e) {
     code = kExitInput;
     error = e.what();
@@ -120,7 +124,6 @@ int command_basin_mpi(const std::vector<std::string>& args) {
     error = e.what();
   }
   if (const int c = mpi.agree(code, error)) return c;
-  if (!run) return kExitOk;  // --help, printed by rank 0
   if (rank != 0) job.options.progress = false;
   if (!job.options.checkpoint.empty()) job.options.checkpoint += ".rank" + std::to_string(rank);
 

@@ -8,8 +8,7 @@
 /// nothing of MPI; this file is compiled with it only when CMake finds OpenMPI
 /// (STRIDE_WITH_MPI).
 
-#include <string>
-#include <vector>
+#include "args.hpp"
 
 namespace stride::cli {
 
@@ -20,9 +19,13 @@ bool mpi_enabled();
 /// OMPI_COMM_WORLD_SIZE, or PMIx / PMI variables).
 bool launched_by_mpirun();
 
+/// True on the ranks other than 0 of an mpirun launch (from the launcher's environment, before
+/// MPI_Init): they stay silent for --help and command-line errors, which every rank sees alike.
+bool secondary_rank();
+
 /// `stride basin` over MPI ranks (MPI_Init ... MPI_Finalize inside). Only rank 0 prints and
 /// writes; errors are printed once, by rank 0 where possible. Returns the exit code.
 /// \throws InputError when MPI support is not built in.
-int command_basin_mpi(const std::vector<std::string>& args);
+int command_basin_mpi(const BasinArguments& args);
 
 }  // namespace stride::cli

@@ -20,7 +20,7 @@ stride_add_test_executable(hybrid_tests
 # Tests of model families live in tests/models/<family>/ and are picked up automatically.
 file(GLOB STRIDE_MODEL_FAMILY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*/*_test.cpp)
 stride_add_test_executable(models_tests
-  models/impact_chain_test.cpp ${STRIDE_MODEL_FAMILY_TESTS})
+  models/impact_chain_test.cpp models/parameters_test.cpp ${STRIDE_MODEL_FAMILY_TESTS})
 stride_add_test_executable(analysis_tests
   analysis/basin_test.cpp
   analysis/continuation_test.cpp

@@ -5,19 +5,18 @@
 
 namespace stride::models {
 
-void BouncingBallParams::validate() const {
-  if (!(std::isfinite(gravity) && gravity > 0.0)) {
-    throw std::invalid_argument("bouncing ball: gravity must be positive, got " + std::to_string(gravity));
-  }
-  if (!(restitution >= 0.0 && restitution <= 1.0)) {
-    throw std::invalid_argument("bouncing ball: restitution must lie in [0, 1], got " +
-                                std::to_string(restitution));
-  }
-  if (!(std::isfinite(height) && height >= 0.0)) {
-    throw std::invalid_argument("bouncing ball: height must be >= 0, got " + std::to_string(height));
-  }
-  if (!std::isfinite(velocity)) throw std::invalid_argument("bouncing ball: velocity must be finite");
+const ParameterSchema<BouncingBallParams>& bouncing_ball_schema() {
+  using P = BouncingBallParams;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("bouncing ball")
+          .real("gravity", &P::gravity, "m/s^2", "g, gravitational acceleration", kPositive, kInfinity)
+          .real("restitution", &P::restitution, "", "e: rebound speed / impact speed", 0.0, 1.0)
+          .real("height", &P::height, "m", "initial height above the floor", 0.0, kInfinity)
+          .real("velocity", &P::velocity, "m/s", "initial vertical velocity (up positive)", -kInfinity, kInfinity);
+  return schema;
 }
+
+void BouncingBallParams::validate() const { bouncing_ball_schema().check(*this); }
 
 hybrid::HybridSystem make_bouncing_ball(const BouncingBallParams& params) {
   params.validate();

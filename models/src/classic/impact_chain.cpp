@@ -6,17 +6,27 @@
 
 namespace stride::models {
 
+const ParameterSchema<ImpactChainParams>& impact_chain_schema() {
+  using P = ImpactChainParams;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("impact chain")
+          .count("balls", &P::balls, "", "N, number of balls", 2, 1000000)
+          .real("mass", &P::mass, "kg", "m, mass of each ball", kPositive, kInfinity)
+          .real("k_anchor", &P::k_anchor, "N/m", "spring from each ball to its rest position", 0.0, kInfinity)
+          .real("k_coupling", &P::k_coupling, "N/m", "spring between neighbouring balls", 0.0, kInfinity)
+          .real("damping", &P::damping, "N s/m", "c, damper to the rest position", 0.0, kInfinity)
+          .real("restitution", &P::restitution, "", "e of the ball-ball collisions", 0.0, 1.0)
+          .real("gap", &P::gap, "m", "rest distance between neighbouring surfaces", kPositive, kInfinity)
+          .real("kick", &P::kick, "m/s", "initial velocity of ball 0", -kInfinity, kInfinity)
+          .real("amplitude", &P::amplitude, "m", "A: initial u_i = A sin(1.7 i), |A| < gap / 2", -kInfinity,
+                kInfinity);
+  return schema;
+}
+
 void ImpactChainParams::validate() const {
-  auto bad = [](const std::string& what) { throw std::invalid_argument("impact chain: " + what); };
-  if (balls < 2) bad("needs at least 2 balls, got " + std::to_string(balls));
-  if (!(mass > 0.0)) bad("mass must be positive");
-  if (!(k_anchor >= 0.0) || !(k_coupling >= 0.0) || !(damping >= 0.0))
-    bad("stiffnesses and damping must be >= 0");
-  if (!(restitution >= 0.0 && restitution <= 1.0)) bad("restitution must lie in [0, 1]");
-  if (!(gap > 0.0)) bad("gap must be positive");
-  if (!std::isfinite(kick) || !std::isfinite(amplitude) || std::abs(amplitude) >= 0.5 * gap) {
-    bad("kick must be finite and |amplitude| < gap / 2");
-  }
+  impact_chain_schema().check(*this);
+  if (std::abs(amplitude) >= 0.5 * gap)
+    throw std::invalid_argument("impact chain: |amplitude| must be < gap / 2, got " + std::to_string(amplitude));
 }
 
 hybrid::HybridSystem make_impact_chain(const ImpactChainParams& p) {

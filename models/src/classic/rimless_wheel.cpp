@@ -6,14 +6,34 @@
 
 namespace stride::models {
 
+const ParameterSchema<RimlessWheelParams>& rimless_wheel_schema() {
+  using P = RimlessWheelParams;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("rimless wheel")
+          .real("gravity", &P::gravity, "m/s^2", "g", kPositive, kInfinity)
+          .real("length", &P::length, "m", "l, spoke length", kPositive, kInfinity)
+          .count("spokes", &P::spokes, "", "n; half the angle between spokes alpha = pi/n", 3, 1000)
+          .real("slope", &P::slope, "rad", "gamma, downhill; < pi/n", kPositive, kInfinity);
+  return schema;
+}
+
 void RimlessWheelParams::validate() const {
-  if (!(gravity > 0.0) || !(length > 0.0))
-    throw std::invalid_argument("rimless wheel: gravity and length must be positive");
-  if (spokes < 3)
-    throw std::invalid_argument("rimless wheel: needs at least 3 spokes, got " + std::to_string(spokes));
-  if (!(slope > 0.0 && slope < half_angle())) {
+  rimless_wheel_schema().check(*this);
+  if (!(slope < half_angle())) {
     throw std::invalid_argument("rimless wheel: slope must lie in (0, π/n), got " + std::to_string(slope));
   }
+}
+
+const ParameterSchema<RimlessWheelStart>& rimless_wheel_start_schema() {
+  static const ParameterSchema<RimlessWheelStart> schema =
+      ParameterSchema<RimlessWheelStart>("rimless wheel start")
+          .real("angular_velocity", &RimlessWheelStart::angular_velocity, "rad/s",
+                "theta_dot just after an impact (the start of a simulated run)", -kInfinity, kInfinity);
+  return schema;
+}
+
+hybrid::Vector rimless_wheel_start_state(const RimlessWheelParams& params, const RimlessWheelStart& start) {
+  return hybrid::Vector{{params.slope - params.half_angle(), start.angular_velocity}};
 }
 
 double RimlessWheelParams::half_angle() const { return std::numbers::pi / spokes; }

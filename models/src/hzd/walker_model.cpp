@@ -1,6 +1,6 @@
 #include "stride/models/hzd/walker_model.hpp"
 
-#include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -9,44 +9,64 @@ namespace stride::models::hzd {
 
 namespace {
 
-double entry(const ParameterSet& p, const char* key) {
-  const auto it = p.find(key);
-  if (it == p.end()) throw std::invalid_argument(std::string("hzd walker: missing parameter '") + key + "'");
-  return it->second;
-}
-
 RobotTestGait robot_of(std::string_view robot) {
   if (robot == "bauer") return bauer_test_gait();
   if (robot == "rabbit") return rabbit_test_gait();
-  throw std::invalid_argument("hzd walker: unknown robot '" + std::string(robot) +
-                              "' (known: bauer, rabbit)");
+  throw std::invalid_argument("hzd walker: unknown robot '" + std::string(robot) + "' (known: bauer, rabbit)");
 }
 
 }  // namespace
 
-WalkerModel make_walker_model(std::string_view robot, const ParameterSet& p) {
+const ParameterSchema<WalkerParameters>& walker_schema() {
+  using P = WalkerParameters;
+  using S = TestGaitSpec;
+  constexpr double kHalfPi = std::numbers::pi / 2;
+  static const ParameterSchema<S> spec =
+      ParameterSchema<S>("hzd test gait")
+          .real("half_step_angle", &S::half_step_angle, "rad", "beta: virtual legs at +-beta at impact; < pi/2",
+                kPositive, kHalfPi)
+          .real("knee_flexion", &S::knee_flexion, "rad", "kappa: knee flexion at impact and of the stance knee",
+                kPositive, kHalfPi)
+          .real("swing_knee_bump", &S::swing_knee_bump, "rad", "b: extra swing-knee flexion at mid-step", 0.0,
+                kHalfPi)
+          .count("degree", &S::degree, "", "M, Bezier degree of the virtual constraints", 3, 32);
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("hzd walker")
+          .real("target_speed", &P::target_speed, "m/s", "walking speed the trunk-lean solve aims at", kPositive,
+                kInfinity)
+          .include(&P::spec, spec)
+          .real("omega", &P::omega, "rad/s", "PD gains K_P = omega^2 I (eq. (47))", kPositive, kInfinity)
+          .real("zeta", &P::zeta, "", "PD gains K_D = 2 zeta omega I", kPositive, kInfinity)
+          .flag("phase_guard", &P::phase_guard, "1: end the step at theta = theta- (eq. (20)); 0: at touchdown")
+          .real("friction_coefficient", &P::friction_coefficient, "", "mu0 of the contact guards (Table 1)",
+                kPositive, kInfinity)
+          .real("start_momentum", &P::start_momentum, "", "L1- = start_momentum L1* at the start of a run",
+                kPositive, kInfinity);
+  return schema;
+}
+
+WalkerParameters walker_parameters(std::string_view robot) {
+  const RobotTestGait r = robot_of(robot);
+  WalkerParameters p;
+  p.target_speed = r.target_speed;
+  p.spec = r.spec;
+  return p;
+}
+
+WalkerModel make_walker_model(std::string_view robot, const WalkerParameters& p) {
+  walker_schema().check(p);
   WalkerModel m;
   m.robot = robot_of(robot);
-  m.robot.target_speed = entry(p, "target_speed");
-  m.robot.spec.half_step_angle = entry(p, "half_step_angle");
-  m.robot.spec.knee_flexion = entry(p, "knee_flexion");
-  m.robot.spec.swing_knee_bump = entry(p, "swing_knee_bump");
-  const double degree = entry(p, "degree");
-  if (degree != std::round(degree) || degree < 3 || degree > 32)
-    throw std::invalid_argument("hzd walker: degree must be an integer in [3, 32], got " +
-                                std::to_string(degree));
-  m.robot.spec.degree = static_cast<int>(degree);
+  m.robot.target_speed = p.target_speed;
+  m.robot.spec = p.spec;
   WalkerOptions options;
-  options.gains = control::PdGains::second_order(4, entry(p, "omega"), entry(p, "zeta"));
-  options.phase_guard = entry(p, "phase_guard") != 0.0;
-  options.limits.friction_coefficient = entry(p, "friction_coefficient");
-  if (!(options.limits.friction_coefficient > 0.0))
-    throw std::invalid_argument("hzd walker: friction_coefficient must be positive");
+  options.gains = control::PdGains::second_order(4, p.omega, p.zeta);
+  options.phase_guard = p.phase_guard;
+  options.limits.friction_coefficient = p.friction_coefficient;
   m.design = design_test_gait(m.robot, options);
   if (!m.design.converged || !m.design.summary.closed_form.feasible)
     throw std::invalid_argument("hzd walker: no gait of the test family walks at " +
-                                std::to_string(m.robot.target_speed) +
-                                " m/s with trunk lean in [0, 0.6] rad");
+                                std::to_string(m.robot.target_speed) + " m/s with trunk lean in [0, 0.6] rad");
   auto biped = std::make_shared<const multibody::FiveLinkBiped>(m.robot.params);
   m.walker = std::make_shared<const FiveLinkWalker>(biped, m.design.gait, options);
   control::PotentialOptions adaptive;
@@ -55,41 +75,23 @@ WalkerModel make_walker_model(std::string_view robot, const ParameterSet& p) {
   return m;
 }
 
-ModelInfo walker_model_info(std::string_view robot) {
-  const RobotTestGait r = robot_of(robot);
-  ModelInfo info;
-  info.name = "hzd." + std::string(robot);
-  info.description =
-      std::string(robot == "bauer" ? "Bauer2016 5-link biped (80 kg, 1.80 m)" : "RABBIT 5-link biped") +
-      " under IO-linearizing HZD control on its test gait (states: q0..q4, qd0..qd4)";
-  const WalkerOptions w;
-  info.defaults = {{"target_speed", r.target_speed},
-                   {"half_step_angle", r.spec.half_step_angle},
-                   {"knee_flexion", r.spec.knee_flexion},
-                   {"swing_knee_bump", r.spec.swing_knee_bump},
-                   {"degree", r.spec.degree},
-                   {"omega", 20.0},
-                   {"zeta", 1.0},
-                   {"phase_guard", 0.0},
-                   {"friction_coefficient", w.limits.friction_coefficient},
-                   {"start_momentum", 1.0}};
-  const std::string name(robot);
-  info.make = [name](const ParameterSet& p) {
-    WalkerModel wm = make_walker_model(name, p);
-    const double factor = entry(p, "start_momentum");
-    if (!(factor > 0.0)) throw std::invalid_argument("hzd walker: start_momentum must be positive");
-    // Just after an impact from L1⁻ = factor · L1* on the manifold.
-    const Eigen::VectorXd pre = wm.walker->surface_state(wm.walker->gait().theta_minus, factor * wm.l1_star);
-    const auto& impact = wm.walker->system()->mode(0).guards.front();
-    ModelInstance m;
-    // The system's callbacks refer to the walker: share its ownership (aliasing constructor).
-    m.system = std::shared_ptr<const hybrid::HybridSystem>(wm.walker, wm.walker->system().get());
-    m.initial_mode = "stance";
-    m.initial_state = impact.reset(0.0, pre);
-    m.state_names = {"q0", "q1", "q2", "q3", "q4", "qd0", "qd1", "qd2", "qd3", "qd4"};
-    return m;
-  };
-  return info;
+WalkerModel make_walker_model(std::string_view robot, const ParameterSet& parameters) {
+  return make_walker_model(robot, walker_schema().pick(parameters, walker_parameters(robot)));
+}
+
+ModelInstance make_walker_instance(std::string_view robot, const WalkerParameters& parameters) {
+  WalkerModel wm = make_walker_model(robot, parameters);
+  // Just after an impact from L1⁻ = factor · L1* on the manifold.
+  const Eigen::VectorXd pre =
+      wm.walker->surface_state(wm.walker->gait().theta_minus, parameters.start_momentum * wm.l1_star);
+  const auto& impact = wm.walker->system()->mode(0).guards.front();
+  ModelInstance m;
+  // The system's callbacks refer to the walker: share its ownership (aliasing constructor).
+  m.system = std::shared_ptr<const hybrid::HybridSystem>(wm.walker, wm.walker->system().get());
+  m.initial_mode = "stance";
+  m.initial_state = impact.reset(0.0, pre);
+  m.state_names = {"q0", "q1", "q2", "q3", "q4", "qd0", "qd1", "qd2", "qd3", "qd4"};
+  return m;
 }
 
 }  // namespace stride::models::hzd

@@ -1,83 +1,60 @@
 #include "stride/models/slip/slip_registry.hpp"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "stride/models/slip/vslip.hpp"
-#include "stride/models/slip/vslip_feet.hpp"
-#include "stride/models/slip/vslip_knees.hpp"
 
 namespace stride::models::slip {
 
-namespace {
-
-double entry(const ParameterSet& p, const char* key) {
-  const auto it = p.find(key);
-  if (it == p.end()) throw std::invalid_argument(std::string("slip model: missing parameter '") + key + "'");
-  return it->second;
+const ParameterSchema<PassiveGaitChoice>& passive_gait_choice_schema() {
+  using P = PassiveGaitChoice;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("slip gait")
+          .real("target_speed", &P::target_speed, "m/s", "average speed of the passive gait (Sec. VI)", kPositive,
+                kInfinity)
+          .real("energy", &P::energy, "J", "> 0: the passive gait at this energy instead of target_speed", 0.0,
+                kInfinity)
+          .real("energy_lo", &P::energy_lo, "J", "secant bracket on E for target_speed (lower end)", kPositive,
+                kInfinity)
+          .real("energy_hi", &P::energy_hi, "J", "secant bracket on E for target_speed (upper end)", kPositive,
+                kInfinity);
+  return schema;
 }
 
-double entry_or(const ParameterSet& p, const char* key, double fallback) {
-  const auto it = p.find(key);
-  return it == p.end() ? fallback : it->second;
+const ParameterSchema<SlipStart>& slip_start_schema() {
+  using P = SlipStart;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("slip start")
+          .real("start_height", &P::height, "m", "added to the hip height of the start", -kInfinity, kInfinity)
+          .real("start_momentum", &P::momentum_factor, "", "factor on the horizontal momenta of the start",
+                kPositive, kInfinity)
+          .real("start_vertical_momentum", &P::vertical_momentum, "kg m/s", "added to p2 at the start",
+                -kInfinity, kInfinity);
+  return schema;
 }
 
-// The gait and start parameters shared by both models (see slip_registry.hpp).
-void add_gait_defaults(ParameterSet& d) {
-  d["target_speed"] = 1.18;  // Visser et al. Sec. VI
-  d["energy"] = 0.0;
-  d["energy_lo"] = 150.0;  // secant bracket on E for target_speed (Table I: 1.18 m/s at 151.78 J)
-  d["energy_hi"] = 154.0;
-  d["start_height"] = 0.0;
-  d["start_momentum"] = 1.0;
-  d["start_vertical_momentum"] = 0.0;
+const ParameterSchema<ReferenceFitParams>& reference_fit_schema() {
+  static const ParameterSchema<ReferenceFitParams> schema =
+      ParameterSchema<ReferenceFitParams>("slip reference")
+          .count("harmonics", &ReferenceFitParams::harmonics, "", "N of the Fourier reference (footnote 1)", 1, 64);
+  return schema;
 }
 
-// The perturbed mid-stance start (0, y + dy, f p1*, p2) of a gait.
-Vector midstance_start(const PassiveGait& gait, const ParameterSet& p) {
-  const double factor = entry(p, "start_momentum");
-  if (!(factor > 0.0)) throw std::invalid_argument("slip model: start_momentum must be positive");
-  Vector x(4);
-  x << 0.0, gait.midstance_state[1] + entry(p, "start_height"), factor * gait.midstance_state[2],
-      entry(p, "start_vertical_momentum");
-  return x;
-}
-
-}  // namespace
-
-SlipParams slip_params_from(const ParameterSet& p) {
-  SlipParams s;
-  s.hip_mass = entry_or(p, "hip_mass", s.hip_mass);
-  s.rest_length = entry_or(p, "rest_length", s.rest_length);
-  s.transition_margin = entry_or(p, "transition_margin", s.transition_margin);
-  s.attack_angle = entry_or(p, "attack_angle", s.attack_angle);
-  s.stiffness = entry_or(p, "stiffness", s.stiffness);
-  s.stiffness_min = entry_or(p, "stiffness_min", s.stiffness_min);
-  s.stiffness_max = entry_or(p, "stiffness_max", s.stiffness_max);
-  s.kappa_p = entry_or(p, "kappa_p", s.kappa_p);
-  s.kappa_d = entry_or(p, "kappa_d", s.kappa_d);
-  s.kappa_v = entry_or(p, "kappa_v", s.kappa_v);
-  s.gravity = entry_or(p, "gravity", s.gravity);
-  s.validate();
-  return s;
-}
-
-PassiveGait slip_gait_from(const SlipParams& params, const ParameterSet& p) {
-  const double energy = entry(p, "energy");
+PassiveGait slip_gait(const SlipParams& params, const PassiveGaitChoice& choice) {
+  passive_gait_choice_schema().check(choice);
   PassiveGait gait;
-  if (energy > 0.0) {
-    gait = find_passive_gait(params, energy);
+  if (choice.energy > 0.0) {
+    gait = find_passive_gait(params, choice.energy);
     if (!gait.found)
-      throw std::invalid_argument("slip model: no passive gait at energy " + std::to_string(energy) +
+      throw std::invalid_argument("slip model: no passive gait at energy " + std::to_string(choice.energy) +
                                   " J: " + gait.message);
   } else {
-    const double speed = entry(p, "target_speed");
-    if (!(speed > 0.0)) throw std::invalid_argument("slip model: target_speed must be positive");
-    gait = find_passive_gait_at_speed(params, speed, entry(p, "energy_lo"), entry(p, "energy_hi"));
+    gait = find_passive_gait_at_speed(params, choice.target_speed, choice.energy_lo, choice.energy_hi);
     if (!gait.found)
-      throw std::invalid_argument("slip model: no passive gait at " + std::to_string(speed) +
+      throw std::invalid_argument("slip model: no passive gait at " + std::to_string(choice.target_speed) +
                                   " m/s from the energy bracket [energy_lo, energy_hi] (set energy > 0 "
                                   "or widen the bracket): " +
                                   gait.message);
@@ -85,139 +62,62 @@ PassiveGait slip_gait_from(const SlipParams& params, const ParameterSet& p) {
   return gait;
 }
 
+std::shared_ptr<const ReferenceGait> slip_reference(const SlipParams& params, const PassiveGaitChoice& choice,
+                                                    const ReferenceFitParams& fit) {
+  reference_fit_schema().check(fit);
+  const PassiveGait gait = slip_gait(params, choice);
+  return std::make_shared<const ReferenceGait>(make_reference_gait(params, gait, fit.harmonics));
+}
+
+SlipParams slip_params_from(const ParameterSet& p) {
+  const SlipParams s = slip_params_schema().pick(p);
+  s.validate();
+  return s;
+}
+
+PassiveGait slip_gait_from(const SlipParams& params, const ParameterSet& p) {
+  return slip_gait(params, passive_gait_choice_schema().pick(p));
+}
+
 std::shared_ptr<const ReferenceGait> slip_reference_from(const SlipParams& params, const ParameterSet& p) {
-  const double harmonics = entry(p, "harmonics");
-  if (harmonics != std::floor(harmonics) || harmonics < 1 || harmonics > 64)
-    throw std::invalid_argument("slip model: harmonics must be an integer in [1, 64], got " +
-                                std::to_string(harmonics));
-  const PassiveGait gait = slip_gait_from(params, p);
-  return std::make_shared<const ReferenceGait>(
-      make_reference_gait(params, gait, static_cast<int>(harmonics)));
-}
-
-ModelInfo slip_passive_info() {
-  ModelInfo info;
-  info.name = "slip.passive";
-  info.description =
-      "Visser et al. passive bipedal SLIP (Sec. II), started at mid-stance of its natural gait "
-      "(states: xi = q1 - c1, q2, p1, p2; double support adds d = c2 - c1)";
-  const SlipParams d;
-  info.defaults = {{"hip_mass", d.hip_mass},
-                   {"rest_length", d.rest_length},
-                   {"attack_angle", d.attack_angle},
-                   {"stiffness", d.stiffness},
-                   {"gravity", d.gravity}};
-  add_gait_defaults(info.defaults);
-  info.make = [](const ParameterSet& p) {
-    const SlipParams params = slip_params_from(p);
-    const PassiveGait gait = slip_gait_from(params, p);
-    ModelInstance m;
-    m.system = std::make_shared<const hybrid::HybridSystem>(make_passive_slip(params));
-    m.initial_mode = kSingleSupport;
-    m.initial_state = midstance_start(gait, p);
-    m.state_names = {"xi", "q2", "p1", "p2"};
-    return m;
-  };
-  return info;
-}
-
-ModelInfo slip_vslip_info() {
-  ModelInfo info;
-  info.name = "slip.vslip";
-  info.description =
-      "Visser et al. V-SLIP (Sec. III) under the Proposition 1 controller on a 16-harmonic Fourier "
-      "reference of the passive gait (states: q1, q2, p1, p2, c1 [, c2], W_port, W_abs)";
-  const SlipParams d;
-  info.defaults = {{"hip_mass", d.hip_mass},
-                   {"rest_length", d.rest_length},
-                   {"transition_margin", d.transition_margin},
-                   {"attack_angle", d.attack_angle},
-                   {"stiffness", d.stiffness},
-                   {"stiffness_min", d.stiffness_min},
-                   {"stiffness_max", d.stiffness_max},
-                   {"kappa_p", d.kappa_p},
-                   {"kappa_d", d.kappa_d},
-                   {"kappa_v", d.kappa_v},
-                   {"gravity", d.gravity},
-                   {"harmonics", 16.0}};
-  add_gait_defaults(info.defaults);
-  info.make = [](const ParameterSet& p) {
-    const SlipParams params = slip_params_from(p);
-    auto reference = slip_reference_from(params, p);
-    PassiveGait gait;
-    gait.midstance_state = reference->midstance_state().head(4);
-    const Vector start = midstance_start(gait, p);
-    ModelInstance m;
-    VslipOptions o;
-    o.audit = true;
-    m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip(params, reference, o));
-    m.initial_mode = kVslipModeNames[0];
-    m.initial_state = Vector::Zero(7);
-    m.initial_state.head(4) = start;
-    m.state_names = {"q1", "q2", "p1", "p2", "c1", "W_port", "W_abs"};
-    return m;
-  };
-  return info;
+  return slip_reference(params, passive_gait_choice_schema().pick(p), reference_fit_schema().pick(p));
 }
 
 VslipFeetParams slip_feet_params_from(const ParameterSet& p) {
-  VslipFeetParams f;
-  static_cast<SlipParams&>(f) = slip_params_from(p);
-  f.foot_mass = entry_or(p, "foot_mass", f.foot_mass);
-  f.kappa_a = entry_or(p, "kappa_a", f.kappa_a);
-  f.kappa_w = entry_or(p, "kappa_w", f.kappa_w);
+  const VslipFeetParams f = vslip_feet_schema().pick(p);
   f.validate();
   return f;
 }
 
 VslipKneesParams slip_knees_params_from(const ParameterSet& p) {
-  VslipKneesParams k;
-  k.base = slip_feet_params_from(p);
-  k.kappa_l = entry_or(p, "kappa_l", k.kappa_l);
-  k.kappa_n = entry_or(p, "kappa_n", k.kappa_n);
-  k.retraction = entry_or(p, "retraction", k.retraction);
+  const VslipKneesParams k = vslip_knees_schema().pick(p);
   k.validate();
   return k;
 }
 
 Eigen::VectorXd swing_start_state(const Eigen::VectorXd& lift_off, int momentum_offset, int momenta,
-                                  const ParameterSet& p) {
-  const double factor = entry(p, "start_momentum");
-  if (!(factor > 0.0)) throw std::invalid_argument("slip model: start_momentum must be positive");
+                                  const SlipStart& start) {
+  slip_start_schema().check(start);
   Eigen::VectorXd x = lift_off;
-  x[1] += entry(p, "start_height");
-  x.segment(momentum_offset, momenta) *= factor;
-  x[momentum_offset + 1] += entry(p, "start_vertical_momentum");
+  x[1] += start.height;
+  x.segment(momentum_offset, momenta) *= start.momentum_factor;
+  x[momentum_offset + 1] += start.vertical_momentum;
   return x;
+}
+
+Eigen::VectorXd swing_start_state(const Eigen::VectorXd& lift_off, int momentum_offset, int momenta,
+                                  const ParameterSet& p) {
+  return swing_start_state(lift_off, momentum_offset, momenta, slip_start_schema().pick(p));
 }
 
 namespace {
 
-ParameterSet swing_defaults(bool knees) {
-  const VslipKneesParams d;
-  const VslipFeetParams& f = d.base;
-  ParameterSet s = {{"hip_mass", f.hip_mass},
-                    {"rest_length", f.rest_length},
-                    {"transition_margin", f.transition_margin},
-                    {"attack_angle", f.attack_angle},
-                    {"stiffness", f.stiffness},
-                    {"stiffness_min", f.stiffness_min},
-                    {"stiffness_max", f.stiffness_max},
-                    {"kappa_p", f.kappa_p},
-                    {"kappa_d", f.kappa_d},
-                    {"kappa_v", f.kappa_v},
-                    {"gravity", f.gravity},
-                    {"harmonics", 16.0},
-                    {"foot_mass", f.foot_mass},
-                    {"kappa_a", f.kappa_a},
-                    {"kappa_w", f.kappa_w}};
-  if (knees) {
-    s["kappa_l"] = d.kappa_l;
-    s["kappa_n"] = d.kappa_n;
-    s["retraction"] = d.retraction;
-  }
-  add_gait_defaults(s);
-  return s;
+// The perturbed mid-stance start (0, y + dy, f p1*, p2) of a gait's mid-stance state.
+Vector midstance_start(const Vector& midstance, const SlipStart& start) {
+  slip_start_schema().check(start);
+  Vector x(4);
+  x << 0.0, midstance[1] + start.height, start.momentum_factor * midstance[2], start.vertical_momentum;
+  return x;
 }
 
 std::vector<std::string> with_audit_names(std::vector<std::string> names) {
@@ -227,53 +127,58 @@ std::vector<std::string> with_audit_names(std::vector<std::string> names) {
 
 }  // namespace
 
-ModelInfo slip_feet_info() {
-  ModelInfo info;
-  info.name = "slip.feet";
-  info.description =
-      "Visser et al. V-SLIP with feet (Sec. IV) under the Proposition 2 controller, started just after a "
-      "lift-off of the reference (states: q1, q2, q3, p1, p2, p3, c, sigma, q3_lo, W_abs, W_port, E_td, "
-      "E_lo, "
-      "X; double support: q1, q2, p1, p2, c_r, c_f + audit)";
-  info.defaults = swing_defaults(false);
-  info.make = [](const ParameterSet& p) {
-    const VslipFeetParams params = slip_feet_params_from(p);
-    const HipReference ref = hip_reference(*slip_reference_from(params, p));
-    const Eigen::VectorXd lo =
-        feet_lift_off_map(params, ref.step_length, reference_lift_off_state(params, ref));
-    ModelInstance m;
-    m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(params, ref, {.audit = true}));
-    m.initial_mode = "single_support";
-    m.initial_state = Vector::Zero(kFeetSingleSupportDim + kAuditStates);
-    m.initial_state.head(kFeetSingleSupportDim) = swing_start_state(lo, 3, 3, p);
-    m.state_names = with_audit_names({"q1", "q2", "q3", "p1", "p2", "p3", "c", "sigma", "q3_lo"});
-    return m;
-  };
-  return info;
+ModelInstance make_passive_slip_instance(const PassiveSlipModelParams& p) {
+  p.slip.validate();
+  const PassiveGait gait = slip_gait(p.slip, p.gait);
+  ModelInstance m;
+  m.system = std::make_shared<const hybrid::HybridSystem>(make_passive_slip(p.slip));
+  m.initial_mode = kSingleSupport;
+  m.initial_state = midstance_start(gait.midstance_state, p.start);
+  m.state_names = {"xi", "q2", "p1", "p2"};
+  return m;
 }
 
-ModelInfo slip_knees_info() {
-  ModelInfo info;
-  info.name = "slip.knees";
-  info.description =
-      "Visser et al. V-SLIP with knees (Sec. V) under the Proposition 3 controller, started just after a "
-      "lift-off of the reference (states: q1, q2, q3, q4, p1, p2, p3, p4, c, sigma, q3_lo, q4_lo + audit)";
-  info.defaults = swing_defaults(true);
-  info.make = [](const ParameterSet& p) {
-    const VslipKneesParams params = slip_knees_params_from(p);
-    const HipReference ref = hip_reference(*slip_reference_from(params.base, p));
-    const Eigen::VectorXd lo =
-        knees_lift_off_map(params, ref.step_length, reference_lift_off_state(params.base, ref));
-    ModelInstance m;
-    m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_knees(params, ref, {.audit = true}));
-    m.initial_mode = "single_support";
-    m.initial_state = Vector::Zero(kKneesSingleSupportDim + kAuditStates);
-    m.initial_state.head(kKneesSingleSupportDim) = swing_start_state(lo, 4, 4, p);
-    m.state_names =
-        with_audit_names({"q1", "q2", "q3", "q4", "p1", "p2", "p3", "p4", "c", "sigma", "q3_lo", "q4_lo"});
-    return m;
-  };
-  return info;
+ModelInstance make_vslip_instance(const VslipModelParams& p) {
+  p.slip.validate();
+  auto reference = slip_reference(p.slip, p.gait, p.reference);
+  const Vector start = midstance_start(reference->midstance_state().head(4), p.start);
+  ModelInstance m;
+  VslipOptions o;
+  o.audit = true;
+  m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip(p.slip, reference, o));
+  m.initial_mode = kVslipModeNames[0];
+  m.initial_state = Vector::Zero(7);
+  m.initial_state.head(4) = start;
+  m.state_names = {"q1", "q2", "p1", "p2", "c1", "W_port", "W_abs"};
+  return m;
+}
+
+ModelInstance make_feet_instance(const FeetModelParams& p) {
+  p.feet.validate();
+  const HipReference ref = hip_reference(*slip_reference(p.feet, p.gait, p.reference));
+  const Eigen::VectorXd lo = feet_lift_off_map(p.feet, ref.step_length, reference_lift_off_state(p.feet, ref));
+  ModelInstance m;
+  m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(p.feet, ref, {.audit = true}));
+  m.initial_mode = "single_support";
+  m.initial_state = Vector::Zero(kFeetSingleSupportDim + kAuditStates);
+  m.initial_state.head(kFeetSingleSupportDim) = swing_start_state(lo, 3, 3, p.start);
+  m.state_names = with_audit_names({"q1", "q2", "q3", "p1", "p2", "p3", "c", "sigma", "q3_lo"});
+  return m;
+}
+
+ModelInstance make_knees_instance(const KneesModelParams& p) {
+  p.knees.validate();
+  const HipReference ref = hip_reference(*slip_reference(p.knees.base, p.gait, p.reference));
+  const Eigen::VectorXd lo =
+      knees_lift_off_map(p.knees, ref.step_length, reference_lift_off_state(p.knees.base, ref));
+  ModelInstance m;
+  m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_knees(p.knees, ref, {.audit = true}));
+  m.initial_mode = "single_support";
+  m.initial_state = Vector::Zero(kKneesSingleSupportDim + kAuditStates);
+  m.initial_state.head(kKneesSingleSupportDim) = swing_start_state(lo, 4, 4, p.start);
+  m.state_names =
+      with_audit_names({"q1", "q2", "q3", "q4", "p1", "p2", "p3", "p4", "c", "sigma", "q3_lo", "q4_lo"});
+  return m;
 }
 
 }  // namespace stride::models::slip

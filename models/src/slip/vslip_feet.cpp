@@ -162,10 +162,20 @@ ReferenceGaitSample reference_at(const HipReference& ref, double q1, bool with_s
 
 // ---------------------------------------------------------------- parameters
 
+const ParameterSchema<VslipFeetParams>& vslip_feet_schema() {
+  using P = VslipFeetParams;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("VslipFeetParams")
+          .include(slip_params_schema())
+          .real("foot_mass", &P::foot_mass, "kg", "m_f, foot point mass (Sec. IV)", kPositive, kInfinity)
+          .real("kappa_a", &P::kappa_a, "1/s^2", "swing-angle gain (Sec. IV-C)", kPositive, kInfinity)
+          .real("kappa_w", &P::kappa_w, "1/s", "swing-angle damping gain", kPositive, kInfinity);
+  return schema;
+}
+
 void VslipFeetParams::validate() const {
   SlipParams::validate();
-  if (!(foot_mass > 0.0) || !(kappa_a > 0.0) || !(kappa_w > 0.0))
-    throw std::invalid_argument("VslipFeetParams: foot_mass, kappa_a and kappa_w must be > 0");
+  vslip_feet_schema().check(*this);
 }
 
 double VslipFeetParams::com_offset() const { return foot_mass * rest_length / (hip_mass + foot_mass); }

@@ -194,10 +194,23 @@ hybrid::Guard make_guard(std::string name, hybrid::Crossing dir, std::string tar
 
 }  // namespace
 
+const ParameterSchema<VslipKneesParams>& vslip_knees_schema() {
+  using P = VslipKneesParams;
+  static const ParameterSchema<P> schema =
+      ParameterSchema<P>("VslipKneesParams")
+          .include(&P::base, vslip_feet_schema())
+          .real("kappa_l", &P::kappa_l, "1/s^2", "swing-length gain kappa_l (Sec. V-C)", kPositive, kInfinity)
+          .real("kappa_n", &P::kappa_n, "1/s", "swing-length damping gain kappa_n", kPositive, kInfinity)
+          .real("retraction", &P::retraction, "m", "Delta, swing-leg retraction; < rest_length", 0.0, kInfinity);
+  return schema;
+}
+
 void VslipKneesParams::validate() const {
   base.validate();
-  if (!(kappa_l > 0.0) || !(kappa_n > 0.0) || !(retraction >= 0.0) || !(retraction < base.rest_length))
-    throw std::invalid_argument("VslipKneesParams: gains must be > 0 and 0 <= retraction < L0");
+  vslip_knees_schema().check(*this);
+  if (!(retraction < base.rest_length))
+    throw std::invalid_argument("VslipKneesParams: retraction must be < rest_length (L0), got " +
+                                std::to_string(retraction));
 }
 
 Eigen::Matrix4d knees_mass_matrix(const VslipKneesParams& params, double q3, double q4) {

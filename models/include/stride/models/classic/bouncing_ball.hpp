@@ -3,6 +3,7 @@
 /// A ball falling under gravity onto a rigid floor with a coefficient of restitution.
 
 #include "stride/hybrid/hybrid_system.hpp"
+#include "stride/models/parameters.hpp"
 
 namespace stride::models {
 
@@ -12,8 +13,12 @@ struct BouncingBallParams {
   double restitution = 0.8;  ///< e ∈ [0, 1]: rebound speed / impact speed
   double height = 1.0;       ///< initial height [m]
   double velocity = 0.0;     ///< initial vertical velocity [m/s] (up positive)
-  void validate() const;     ///< \throws std::invalid_argument on non-physical values
+  /// bouncing_ball_schema().check(*this). \throws std::invalid_argument on non-physical values.
+  void validate() const;
 };
+
+/// The fields of BouncingBallParams: gravity (> 0), restitution ([0, 1]), height (>= 0), velocity.
+const ParameterSchema<BouncingBallParams>& bouncing_ball_schema();
 
 /// One mode "flight", state (height, velocity), ẋ = (v, −g); guard "impact": height falling
 /// through 0, reset v⁺ = −e v⁻ (height kept). Analytic gradient and reset Jacobian given.

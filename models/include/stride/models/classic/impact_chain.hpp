@@ -4,6 +4,7 @@
 /// hybrid system with N − 1 impact guards, used to exercise the KLU sparse solver.
 
 #include "stride/hybrid/hybrid_system.hpp"
+#include "stride/models/parameters.hpp"
 
 namespace stride::models {
 
@@ -21,8 +22,13 @@ struct ImpactChainParams {
   double gap = 0.1;         ///< rest distance between neighbouring surfaces [m]
   double kick = 20.0;       ///< initial velocity of ball 0 [m/s]
   double amplitude = 0.03;  ///< initial displacement amplitude u_i = A sin(1.7 i) [m]
+  /// impact_chain_schema().check(*this) and |amplitude| < gap / 2. \throws std::invalid_argument.
   void validate() const;
 };
+
+/// The fields of ImpactChainParams with their bounds (balls in [2, 10^6], mass and gap > 0,
+/// stiffnesses and damping >= 0, restitution in [0, 1]).
+const ParameterSchema<ImpactChainParams>& impact_chain_schema();
 
 /// One mode "chain", state [u_0, v_0, u_1, v_1, ...] (displacements and velocities,
 /// interleaved so that ∂f/∂x is banded with half-bandwidth 3), analytic dense and sparse

@@ -4,6 +4,7 @@
 /// a point mass on massless spokes, an inverted pendulum between impacts.
 
 #include "stride/hybrid/hybrid_system.hpp"
+#include "stride/models/parameters.hpp"
 
 namespace stride::models {
 
@@ -13,9 +14,24 @@ struct RimlessWheelParams {
   double length = 1.0;    ///< spoke length l [m]
   int spokes = 8;         ///< n; half the angle between spokes α = π/n
   double slope = 0.08;    ///< γ [rad], downhill
+  /// rimless_wheel_schema().check(*this) and slope < π/n. \throws std::invalid_argument.
   void validate() const;
   [[nodiscard]] double half_angle() const;  ///< α = π/n
 };
+
+/// The fields of RimlessWheelParams (gravity, length, slope > 0; spokes in [3, 1000]).
+const ParameterSchema<RimlessWheelParams>& rimless_wheel_schema();
+
+/// Where a simulated run of the wheel starts (the registry model "classic.rimless_wheel").
+struct RimlessWheelStart {
+  double angular_velocity = 1.2;  ///< θ̇ just after an impact [rad/s], positive: rolling forwards
+};
+
+/// The field of RimlessWheelStart: angular_velocity.
+const ParameterSchema<RimlessWheelStart>& rimless_wheel_start_schema();
+
+/// The state just after an impact: the new stance spoke at θ = γ − α with θ̇ = angular_velocity.
+hybrid::Vector rimless_wheel_start_state(const RimlessWheelParams& params, const RimlessWheelStart& start);
 
 /// Mode "stance", state (θ, θ̇), θ̈ = (g/l) sin θ. Guards: "impact" when θ rises through γ + α
 /// (the next spoke touches), reset θ⁺ = θ⁻ − 2α, θ̇⁺ = cos(2α) θ̇⁻ (angular momentum about the

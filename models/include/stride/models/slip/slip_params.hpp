@@ -5,6 +5,8 @@
 
 #include <numbers>
 
+#include "stride/models/parameters.hpp"
+
 namespace stride::models::slip {
 
 /// Parameters of the bipedal (V-)SLIP model, SI units; the defaults are Visser et al. Table I.
@@ -23,10 +25,21 @@ struct SlipParams {
   double kappa_v = 15.0;                                  ///< κ_v [1/s], eq. (10)
   double gravity = 9.81;                                  ///< g0 [m/s²]
 
-  /// \throws std::invalid_argument with a message naming the offending parameter: masses,
-  ///   lengths, stiffness and gravity must be positive, 0 < L_e < L0, 0 < α0 < π/2,
-  ///   0 <= k_min <= k0 <= k_max, gains positive.
+  /// \throws std::invalid_argument with a message naming the offending parameter: the bounds of
+  ///   slip_params_schema() (masses, lengths, stiffness, gains and gravity positive, k_min >= 0,
+  ///   0 < α0 <= π/2), then L_e < L0, α0 < π/2 and k_min <= k0 <= k_max.
   void validate() const;
 };
+
+/// The mechanical fields of SlipParams, the only ones of the passive SLIP (Sec. II): hip_mass,
+/// rest_length, attack_angle, stiffness, gravity.
+const ParameterSchema<SlipParams>& slip_mechanics_schema();
+
+/// The controller fields of SlipParams (V-SLIP, Sec. III): transition_margin, stiffness_min,
+/// stiffness_max, kappa_p, kappa_d, kappa_v.
+const ParameterSchema<SlipParams>& slip_control_schema();
+
+/// Every field of SlipParams: slip_mechanics_schema() then slip_control_schema().
+const ParameterSchema<SlipParams>& slip_params_schema();
 
 }  // namespace stride::models::slip

@@ -72,7 +72,7 @@ struct VslipFeetParams : SlipParams {
   double foot_mass = 2.5;   ///< m_f [kg]
   double kappa_a = 1000.0;  ///< swing-angle gain (Sec. IV-C)
   double kappa_w = 40.0;    ///< swing-angle damping gain
-  /// SlipParams::validate() and positive m_f, κa, κw. \throws std::invalid_argument.
+  /// SlipParams::validate() and the bounds of vslip_feet_schema(). \throws std::invalid_argument.
   void validate() const;
   /// m = m_h + m_f, the mass of the rigid swing-leg body of Fig. 6 [kg].
   [[nodiscard]] double swing_body_mass() const { return hip_mass + foot_mass; }
@@ -83,6 +83,9 @@ struct VslipFeetParams : SlipParams {
   /// m_h + 2 m_f, the total mass of eq. (20) [kg].
   [[nodiscard]] double total_mass() const { return hip_mass + 2.0 * foot_mass; }
 };
+
+/// Every field of VslipFeetParams: slip_params_schema() then foot_mass, kappa_a, kappa_w (> 0).
+const ParameterSchema<VslipFeetParams>& vslip_feet_schema();
 
 /// Options of the closed-loop factories.
 struct SwingModelOptions {

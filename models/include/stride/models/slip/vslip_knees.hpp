@@ -50,6 +50,10 @@ struct VslipKneesParams {
   void validate() const;
 };
 
+/// Every field of VslipKneesParams: vslip_feet_schema() (of `base`) then kappa_l, kappa_n (> 0)
+/// and retraction (>= 0; < rest_length).
+const ParameterSchema<VslipKneesParams>& vslip_knees_schema();
+
 /// Dimension of the single-support state of the model with knees.
 inline constexpr int kKneesSingleSupportDim = 12;
 
