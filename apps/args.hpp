@@ -12,9 +12,9 @@ namespace stride::cli {
 
 /// `stride simulate | orbit | floquet | continue SCENARIO.toml [--out DIR] [--backend NAME]`.
 struct ScenarioArguments {
-  std::filesystem::path scenario;           ///< the scenario file
-  std::filesystem::path out_dir = "out";    ///< --out
-  std::optional<std::string> backend;       ///< --backend, checked by parse_backend before loading
+  std::filesystem::path scenario;         ///< the scenario file
+  std::filesystem::path out_dir = "out";  ///< --out
+  std::optional<std::string> backend;     ///< --backend, checked by parse_backend before loading
 };
 
 /// `stride basin`: ScenarioArguments plus --threads and --checkpoint.

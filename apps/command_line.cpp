@@ -1,7 +1,6 @@
 #include "command_line.hpp"
 
 #include <CLI/CLI.hpp>
-
 #include <charconv>
 #include <functional>
 #include <iostream>
@@ -27,7 +26,8 @@ constexpr std::size_t kColumn = 27;
 /// "  name   description" with the description at kColumn (on the next line when the name is long).
 void list_line(std::ostream& out, const std::string& name, const std::string& description) {
   std::string line = "  " + name;
-  line += line.size() + 1 < kColumn ? std::string(kColumn - line.size(), ' ') : "\n" + std::string(kColumn, ' ');
+  line +=
+      line.size() + 1 < kColumn ? std::string(kColumn - line.size(), ' ') : "\n" + std::string(kColumn, ' ');
   for (const char c : description) {
     line += c;
     if (c == '\n') line += std::string(kColumn, ' ');
@@ -46,7 +46,8 @@ class HelpFormatter : public CLI::FormatterBase {
     out << "usage: stride " << help.synopsis << "\n\n" << help.text;
     if (program) {
       out << "\ncommands:\n";
-      for (const CLI::App* sub : app->get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); }))
+      for (const CLI::App* sub :
+           app->get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); }))
         list_line(out, usage_name(*sub), std::string(command_help(sub->get_name()).summary));
     }
     const auto positionals = app->get_options([](const CLI::Option* o) { return o->get_positional(); });
@@ -57,7 +58,8 @@ class HelpFormatter : public CLI::FormatterBase {
     out << "\noptions:\n";
     for (const CLI::Option* o : app->get_options([](const CLI::Option* o) { return !o->get_positional(); })) {
       std::string name = o->get_name(false, true);
-      for (std::size_t i = name.find(','); i != std::string::npos; i = name.find(',', i + 2)) name.insert(i + 1, " ");
+      for (std::size_t i = name.find(','); i != std::string::npos; i = name.find(',', i + 2))
+        name.insert(i + 1, " ");
       if (!o->get_type_name().empty()) name += " " + o->get_type_name();
       list_line(out, name, o->get_description());
     }
@@ -114,14 +116,15 @@ void refuse_extras(const CLI::App& app, const std::string& command) {
   const std::string& first = extras.front();
   if (first.size() > 1 && first[0] == '-') {
     if (command.empty()) throw InputError("unknown option '" + one_line(first) + "' (see stride --help)");
-    throw InputError("unknown option '" + one_line(first) + "' for 'stride " + command + "' (see stride " + command +
-                     " --help)");
+    throw InputError("unknown option '" + one_line(first) + "' for 'stride " + command + "' (see stride " +
+                     command + " --help)");
   }
   if (command.empty()) {
     std::string names;
     for (const CLI::App* sub : app.get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); }))
       names += (names.empty() ? "" : ", ") + sub->get_name();
-    throw InputError("unknown command '" + one_line(first) + "' (commands: " + names + "; see stride --help)");
+    throw InputError("unknown command '" + one_line(first) + "' (commands: " + names +
+                     "; see stride --help)");
   }
   throw InputError(command + " takes no positional argument, got '" + one_line(first) + "'");
 }
@@ -134,7 +137,8 @@ InputError translate(const CLI::ParseError& e, const CLI::App& app, int argc, co
     for (const CLI::App* sub : app.get_subcommands()) apps.push_back(sub);
     for (const CLI::App* a : apps) {
       for (const CLI::Option* o : a->get_options()) {
-        if (o->count() > 1 && !o->get_positional()) return InputError("option " + o->get_name() + " given twice");
+        if (o->count() > 1 && !o->get_positional())
+          return InputError("option " + o->get_name() + " given twice");
       }
     }
     std::string last = argc > 1 ? argv[argc - 1] : "";
@@ -185,7 +189,8 @@ int run_command_line(int argc, const char* const* argv) {
   BasinArguments basin_args;
   CLI::App* basin = command("basin");
   scenario_options(*basin, basin_args, scenarios);
-  value_option(*basin, "--threads", "N", "worker threads per process (default [basin] threads, else 1; 0: all cores)",
+  value_option(*basin, "--threads", "N",
+               "worker threads per process (default [basin] threads, else 1; 0: all cores)",
                [&](const std::string& v) {
                  int n = -1;
                  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
@@ -227,7 +232,8 @@ int run_command_line(int argc, const char* const* argv) {
   CLI::App* sub = chosen.front();
   refuse_extras(*sub, sub->get_name());
   if (sub == help) {
-    if (help_topic.size() > 1) throw InputError("help takes one command, got " + std::to_string(help_topic.size()));
+    if (help_topic.size() > 1)
+      throw InputError("help takes one command, got " + std::to_string(help_topic.size()));
     const CLI::App* topic = &app;
     if (!help_topic.empty()) {
       topic = nullptr;

@@ -27,7 +27,8 @@ int command_simulate(const ScenarioArguments& args) {
   if (is_failure(run.result.status.reason)) {
     std::cerr << "stride: error: " << scenario.name << ": " << hybrid::to_string(run.result.status.reason)
               << " at t = " << format_rounded(run.result.status.time, 10) << ": "
-              << one_line(run.result.status.message) << " (results written to " << args.out_dir.string() << ")\n";
+              << one_line(run.result.status.message) << " (results written to " << args.out_dir.string()
+              << ")\n";
     return kExitRuntime;
   }
   return kExitOk;

@@ -102,8 +102,7 @@ difference, the full-state multipliers (the trivial one identified) and the conv
 Writes DIR/<name>_floquet.json (default DIR "out") and prints one line. Exit codes as orbit.
 )~",
        kAnalysisFormat},
-      {"basin",
-       "basin SCENARIO.toml [--out DIR] [--threads N] [--checkpoint FILE] [--backend cvode|odeint]",
+      {"basin", "basin SCENARIO.toml [--out DIR] [--threads N] [--checkpoint FILE] [--backend cvode|odeint]",
        "basin of attraction of the orbit on its section (CSV, JSON, PNG)",
        R"~(Finds the periodic orbit of [analysis], samples initial conditions on its section as [basin]
 says, iterates the Poincaré map from each (full simulation) and classifies it: converged, fell,

@@ -15,7 +15,8 @@
 namespace {
 
 int fail(int code, std::string_view message) {
-  if (!stride::cli::secondary_rank()) std::cerr << "stride: error: " << stride::cli::one_line(message) << "\n";
+  if (!stride::cli::secondary_rank())
+    std::cerr << "stride: error: " << stride::cli::one_line(message) << "\n";
   return code;
 }
 

@@ -33,7 +33,7 @@ AnalysisConfig parse_analysis(const TomlTable& t, const Scenario& s) {
   }
   if (mode_index < 0) {
     diag.fail(t.line_of("section_mode"), "[analysis] section_mode: model '" + s.model + "' has no mode '" +
-                                              *mode + "' (modes: " + join(mode_names) + ")");
+                                             *mode + "' (modes: " + join(mode_names) + ")");
   }
   const hybrid::Mode& m = sys.mode(mode_index);
   std::vector<std::string> guard_names;
@@ -45,7 +45,7 @@ AnalysisConfig parse_analysis(const TomlTable& t, const Scenario& s) {
   }
   if (sys.guard_index(mode_index, *guard) < 0) {
     diag.fail(t.line_of("section_guard"), "[analysis] section_guard: mode '" + m.name + "' has no guard '" +
-                                               *guard + "' (guards: " + join(guard_names) + ")");
+                                              *guard + "' (guards: " + join(guard_names) + ")");
   }
   a.section = analysis::Section::event(*mode, *guard);
   std::vector<std::string> names = s.instance.state_names;
@@ -60,8 +60,8 @@ AnalysisConfig parse_analysis(const TomlTable& t, const Scenario& s) {
   }
   if (static_cast<int>(guess->size()) != m.dimension) {
     diag.fail(t.line_of("guess"), "[analysis] guess needs " + std::to_string(m.dimension) +
-                                       " numbers (a state of mode '" + m.name + "': " + join(names) +
-                                       "), got " + std::to_string(guess->size()));
+                                      " numbers (a state of mode '" + m.name + "': " + join(names) +
+                                      "), got " + std::to_string(guess->size()));
   }
   a.guess = Eigen::Map<const hybrid::Vector>(guess->data(), static_cast<Eigen::Index>(guess->size()));
 
@@ -218,8 +218,9 @@ ContinuationConfig parse_continuation(const TomlTable& t, const Scenario& s, con
                 "'" + *param + "' is not a parameter of model '" + s.model + "' (parameters: " + known + ")");
   }
   if (field->integer) {
-    t.bad_value("parameter", *t.find("parameter"),
-                "'" + *param + "' of model '" + s.model + "' is an integer; continuation needs a real parameter");
+    t.bad_value(
+        "parameter", *t.find("parameter"),
+        "'" + *param + "' of model '" + s.model + "' is an integer; continuation needs a real parameter");
   }
   c.parameter = *param;
   const auto start = t.number("start");

@@ -62,8 +62,8 @@ long TomlTable::line_of(std::string_view key) const {
 }
 
 void TomlTable::wrong_type(std::string_view key, const toml::node& node, std::string_view expected) const {
-  diag_.fail(node.source(), "[" + name_ + "] " + std::string(key) + " must be " + std::string(expected) + ", got " +
-                                std::string(toml_type_name(node.type())));
+  diag_.fail(node.source(), "[" + name_ + "] " + std::string(key) + " must be " + std::string(expected) +
+                                ", got " + std::string(toml_type_name(node.type())));
 }
 
 void TomlTable::bad_value(std::string_view key, const toml::node& node, const std::string& why) const {
@@ -113,8 +113,10 @@ long TomlTable::integer_value(std::string_view key, const toml::node& node, long
   }
   if (!node.is_floating_point()) wrong_type(key, node, "an integer");
   const double v = node.as_floating_point()->get();
-  if (!std::isfinite(v) || v != std::floor(v)) bad_value(key, node, "must be an integer, got " + format_number(v));
-  if (v < static_cast<double>(lo) || v > static_cast<double>(hi)) bad_value(key, node, range + format_number(v));
+  if (!std::isfinite(v) || v != std::floor(v))
+    bad_value(key, node, "must be an integer, got " + format_number(v));
+  if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
+    bad_value(key, node, range + format_number(v));
   return static_cast<long>(v);
 }
 
@@ -158,7 +160,8 @@ std::optional<std::vector<long>> TomlTable::integer_array(std::string_view key, 
   return out;
 }
 
-std::optional<size_t> TomlTable::choice(std::string_view key, std::initializer_list<std::string_view> choices) const {
+std::optional<size_t> TomlTable::choice(std::string_view key,
+                                        std::initializer_list<std::string_view> choices) const {
   const auto text = string(key);
   if (!text) return std::nullopt;
   size_t index = 0;

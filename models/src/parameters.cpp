@@ -14,8 +14,8 @@ std::string prefix(std::string_view owner, const FieldInfo& field) {
 
 /// Display width of UTF-8 text (code points; the docs use Greek letters and primes).
 std::size_t display_width(std::string_view text) {
-  return static_cast<std::size_t>(
-      std::count_if(text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  return static_cast<std::size_t>(std::count_if(
+      text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
 }
 
 void pad(std::ostringstream& out, std::string_view text, std::size_t width) {
@@ -28,7 +28,8 @@ void pad(std::ostringstream& out, std::string_view text, std::size_t width) {
 void check_field(const FieldInfo& field, double value, std::string_view owner) {
   if (std::isnan(value)) throw std::invalid_argument(prefix(owner, field) + "is NaN");
   if (field.integer && std::isfinite(value) && value != std::floor(value)) {
-    throw std::invalid_argument(prefix(owner, field) + "must be an integer, got " + format_parameter_value(value));
+    throw std::invalid_argument(prefix(owner, field) + "must be an integer, got " +
+                                format_parameter_value(value));
   }
   if (!std::isfinite(value) || value < field.lower || value > field.upper) {
     throw std::invalid_argument(prefix(owner, field) + "must be in " + format_bounds(field) +
@@ -50,7 +51,8 @@ std::string field_names(const std::vector<FieldInfo>& fields) {
   return out;
 }
 
-void throw_unknown_parameter(std::string_view owner, std::string_view name, const std::vector<FieldInfo>& fields) {
+void throw_unknown_parameter(std::string_view owner, std::string_view name,
+                             const std::vector<FieldInfo>& fields) {
   throw std::invalid_argument(std::string(owner) + " has no parameter '" + std::string(name) +
                               "' (parameters: " + field_names(fields) + ")");
 }
@@ -60,7 +62,8 @@ std::string format_bounds(const FieldInfo& field) {
   const auto bound = [&field](double v) {
     if (!field.integer) return format_parameter_value(v);
     std::array<char, 64> buffer{};
-    const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), v, std::chars_format::fixed);
+    const auto [end, ec] =
+        std::to_chars(buffer.data(), buffer.data() + buffer.size(), v, std::chars_format::fixed);
     return ec == std::errc() ? std::string(buffer.data(), end) : format_parameter_value(v);
   };
   std::string lower;

@@ -58,7 +58,8 @@ ModelInfo bouncing_ball_info() {
   constexpr std::string_view name = "classic.bouncing_ball";
   return registered<BouncingBallParams>(
       std::string(name), "ball dropped onto a rigid floor with restitution e (states: height, velocity)",
-      schema_of<BouncingBallParams>(name).include(bouncing_ball_schema()), [](const BouncingBallParams& params) {
+      schema_of<BouncingBallParams>(name).include(bouncing_ball_schema()),
+      [](const BouncingBallParams& params) {
         ModelInstance m;
         m.system = std::make_shared<const hybrid::HybridSystem>(make_bouncing_ball(params));
         m.initial_mode = "flight";
@@ -113,7 +114,8 @@ ModelInfo walker_info(std::string_view robot, std::string_view title) {
   const std::string name = "hzd." + std::string(robot);
   using P = hzd::WalkerParameters;
   return registered<P>(
-      name, std::string(title) + " under IO-linearizing HZD control on its test gait (states: q0..q4, qd0..qd4)",
+      name,
+      std::string(title) + " under IO-linearizing HZD control on its test gait (states: q0..q4, qd0..qd4)",
       schema_of<P>(name).include(hzd::walker_schema()),
       [robot = std::string(robot)](const P& p) { return hzd::make_walker_instance(robot, p); },
       hzd::walker_parameters(robot));
@@ -122,58 +124,62 @@ ModelInfo walker_info(std::string_view robot, std::string_view title) {
 ModelInfo slip_passive_info() {
   constexpr std::string_view name = "slip.passive";
   using P = slip::PassiveSlipModelParams;
-  return registered<P>(std::string(name),
-                       "Visser et al. passive bipedal SLIP (Sec. II), started at mid-stance of its natural gait "
-                       "(states: xi = q1 - c1, q2, p1, p2; double support adds d = c2 - c1)",
-                       schema_of<P>(name)
-                           .include(&P::slip, slip::slip_mechanics_schema())
-                           .include(&P::gait, slip::passive_gait_choice_schema())
-                           .include(&P::start, slip::slip_start_schema()),
-                       slip::make_passive_slip_instance);
+  return registered<P>(
+      std::string(name),
+      "Visser et al. passive bipedal SLIP (Sec. II), started at mid-stance of its natural gait "
+      "(states: xi = q1 - c1, q2, p1, p2; double support adds d = c2 - c1)",
+      schema_of<P>(name)
+          .include(&P::slip, slip::slip_mechanics_schema())
+          .include(&P::gait, slip::passive_gait_choice_schema())
+          .include(&P::start, slip::slip_start_schema()),
+      slip::make_passive_slip_instance);
 }
 
 ModelInfo slip_vslip_info() {
   constexpr std::string_view name = "slip.vslip";
   using P = slip::VslipModelParams;
-  return registered<P>(std::string(name),
-                       "Visser et al. V-SLIP (Sec. III) under the Proposition 1 controller on a 16-harmonic "
-                       "Fourier reference of the passive gait (states: q1, q2, p1, p2, c1 [, c2], W_port, W_abs)",
-                       schema_of<P>(name)
-                           .include(&P::slip, slip::slip_params_schema())
-                           .include(&P::reference, slip::reference_fit_schema())
-                           .include(&P::gait, slip::passive_gait_choice_schema())
-                           .include(&P::start, slip::slip_start_schema()),
-                       slip::make_vslip_instance);
+  return registered<P>(
+      std::string(name),
+      "Visser et al. V-SLIP (Sec. III) under the Proposition 1 controller on a 16-harmonic "
+      "Fourier reference of the passive gait (states: q1, q2, p1, p2, c1 [, c2], W_port, W_abs)",
+      schema_of<P>(name)
+          .include(&P::slip, slip::slip_params_schema())
+          .include(&P::reference, slip::reference_fit_schema())
+          .include(&P::gait, slip::passive_gait_choice_schema())
+          .include(&P::start, slip::slip_start_schema()),
+      slip::make_vslip_instance);
 }
 
 ModelInfo slip_feet_info() {
   constexpr std::string_view name = "slip.feet";
   using P = slip::FeetModelParams;
-  return registered<P>(std::string(name),
-                       "Visser et al. V-SLIP with feet (Sec. IV) under the Proposition 2 controller, started just "
-                       "after a lift-off of the reference (states: q1, q2, q3, p1, p2, p3, c, sigma, q3_lo, W_abs, "
-                       "W_port, E_td, E_lo, X; double support: q1, q2, p1, p2, c_r, c_f + audit)",
-                       schema_of<P>(name)
-                           .include(&P::feet, slip::vslip_feet_schema())
-                           .include(&P::reference, slip::reference_fit_schema())
-                           .include(&P::gait, slip::passive_gait_choice_schema())
-                           .include(&P::start, slip::slip_start_schema()),
-                       slip::make_feet_instance);
+  return registered<P>(
+      std::string(name),
+      "Visser et al. V-SLIP with feet (Sec. IV) under the Proposition 2 controller, started just "
+      "after a lift-off of the reference (states: q1, q2, q3, p1, p2, p3, c, sigma, q3_lo, W_abs, "
+      "W_port, E_td, E_lo, X; double support: q1, q2, p1, p2, c_r, c_f + audit)",
+      schema_of<P>(name)
+          .include(&P::feet, slip::vslip_feet_schema())
+          .include(&P::reference, slip::reference_fit_schema())
+          .include(&P::gait, slip::passive_gait_choice_schema())
+          .include(&P::start, slip::slip_start_schema()),
+      slip::make_feet_instance);
 }
 
 ModelInfo slip_knees_info() {
   constexpr std::string_view name = "slip.knees";
   using P = slip::KneesModelParams;
-  return registered<P>(std::string(name),
-                       "Visser et al. V-SLIP with knees (Sec. V) under the Proposition 3 controller, started just "
-                       "after a lift-off of the reference (states: q1, q2, q3, q4, p1, p2, p3, p4, c, sigma, q3_lo, "
-                       "q4_lo + audit)",
-                       schema_of<P>(name)
-                           .include(&P::knees, slip::vslip_knees_schema())
-                           .include(&P::reference, slip::reference_fit_schema())
-                           .include(&P::gait, slip::passive_gait_choice_schema())
-                           .include(&P::start, slip::slip_start_schema()),
-                       slip::make_knees_instance);
+  return registered<P>(
+      std::string(name),
+      "Visser et al. V-SLIP with knees (Sec. V) under the Proposition 3 controller, started just "
+      "after a lift-off of the reference (states: q1, q2, q3, q4, p1, p2, p3, p4, c, sigma, q3_lo, "
+      "q4_lo + audit)",
+      schema_of<P>(name)
+          .include(&P::knees, slip::vslip_knees_schema())
+          .include(&P::reference, slip::reference_fit_schema())
+          .include(&P::gait, slip::passive_gait_choice_schema())
+          .include(&P::start, slip::slip_start_schema()),
+      slip::make_knees_instance);
 }
 
 }  // namespace

@@ -48,7 +48,9 @@ std::string message_of(F&& f) {
   return "";
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 TEST(ParameterSchema, DefaultsRoundTrip) {
   const auto& s = toy_schema();
@@ -73,8 +75,14 @@ TEST(ParameterSchema, OutOfBoundsNamesTheFieldAndTheBounds) {
   const std::string m = message_of([] { (void)toy_schema().read({{"length", 11.0}}); });
   EXPECT_TRUE(contains(m, "toy: 'length' must be in (0, 10] m, got 11")) << m;
   EXPECT_TRUE(contains(message_of([] { (void)toy_schema().read({{"length", 0.0}}); }), "(0, 10]"));
-  EXPECT_TRUE(contains(message_of([] { (void)toy_schema().read({{"count", 6}}); }), "'count' must be in [1, 5]"));
-  EXPECT_TRUE(contains(message_of([] { (void)toy_schema().read({{"length", std::nan("")}}); }), "'length' is NaN"));
+  EXPECT_TRUE(contains(message_of([] {
+                         (void)toy_schema().read({{"count", 6}});
+                       }),
+                       "'count' must be in [1, 5]"));
+  EXPECT_TRUE(contains(message_of([] {
+                         (void)toy_schema().read({{"length", std::nan("")}});
+                       }),
+                       "'length' is NaN"));
   EXPECT_TRUE(contains(message_of([] { (void)toy_schema().read({{"length", INFINITY}}); }), "got inf"));
   EXPECT_TRUE(contains(message_of([] { toy_schema().check(Toy{-1.0, 3, true}); }), "got -1"));
 }
@@ -82,14 +90,19 @@ TEST(ParameterSchema, OutOfBoundsNamesTheFieldAndTheBounds) {
 TEST(ParameterSchema, RefusesANonIntegerCount) {
   const std::string m = message_of([] { (void)toy_schema().read({{"count", 2.5}}); });
   EXPECT_TRUE(contains(m, "toy: 'count' must be an integer, got 2.5")) << m;
-  EXPECT_TRUE(contains(message_of([] { (void)toy_schema().read({{"on", 0.5}}); }), "'on' must be an integer"));
+  EXPECT_TRUE(contains(message_of([] {
+                         (void)toy_schema().read({{"on", 0.5}});
+                       }),
+                       "'on' must be an integer"));
   EXPECT_TRUE(contains(message_of([] { (void)toy_schema().read({{"on", 2}}); }), "'on' must be in [0, 1]"));
 }
 
 TEST(ParameterSchema, UnknownKeyListsTheKnownOnes) {
   const std::string m = message_of([] { (void)toy_schema().read({{"width", 1.0}}); });
   EXPECT_EQ(m, "toy has no parameter 'width' (parameters: length, count, on)");
-  const std::string r = message_of([] { (void)models::make_model("classic.bouncing_ball", {{"mass", 1.0}}); });
+  const std::string r = message_of([] {
+    (void)models::make_model("classic.bouncing_ball", {{"mass", 1.0}});
+  });
   EXPECT_TRUE(contains(r, "model 'classic.bouncing_ball' has no parameter 'mass'")) << r;
   EXPECT_TRUE(contains(r, "gravity, restitution, height, velocity")) << r;
 }
@@ -98,8 +111,9 @@ TEST(ParameterSchema, ListingShowsDefaultUnitBoundsAndDoc) {
   const std::string l = toy_schema().listing();
   EXPECT_TRUE(contains(l, "  length = 2.5  m  (0, 10]  a length\n")) << l;
   EXPECT_TRUE(contains(l, "  count  = 3    -  [1, 5]   a count\n")) << l;
-  EXPECT_THROW(models::ParameterSchema<Toy>("toy").real("x", &Toy::length, "", "", 0, 1).real("x", &Toy::length, "",
-                                                                                                "", 0, 1),
+  EXPECT_THROW(models::ParameterSchema<Toy>("toy")
+                   .real("x", &Toy::length, "", "", 0, 1)
+                   .real("x", &Toy::length, "", "", 0, 1),
                std::logic_error);
 }
 
@@ -123,14 +137,18 @@ TEST(ParameterSchema, RegistryDefaultsAreTheStructDefaults) {
        merged({models::rimless_wheel_schema().defaults(), models::rimless_wheel_start_schema().defaults()})},
       {"hzd.bauer", hzd::walker_schema().defaults(hzd::walker_parameters("bauer"))},
       {"hzd.rabbit", hzd::walker_schema().defaults(hzd::walker_parameters("rabbit"))},
-      {"slip.passive", merged({slip::slip_mechanics_schema().defaults(), slip::passive_gait_choice_schema().defaults(),
-                               slip::slip_start_schema().defaults()})},
-      {"slip.vslip", merged({slip::slip_params_schema().defaults(), slip::reference_fit_schema().defaults(),
-                             slip::passive_gait_choice_schema().defaults(), slip::slip_start_schema().defaults()})},
-      {"slip.feet", merged({slip::vslip_feet_schema().defaults(), slip::reference_fit_schema().defaults(),
-                            slip::passive_gait_choice_schema().defaults(), slip::slip_start_schema().defaults()})},
-      {"slip.knees", merged({slip::vslip_knees_schema().defaults(), slip::reference_fit_schema().defaults(),
-                             slip::passive_gait_choice_schema().defaults(), slip::slip_start_schema().defaults()})},
+      {"slip.passive",
+       merged({slip::slip_mechanics_schema().defaults(), slip::passive_gait_choice_schema().defaults(),
+               slip::slip_start_schema().defaults()})},
+      {"slip.vslip",
+       merged({slip::slip_params_schema().defaults(), slip::reference_fit_schema().defaults(),
+               slip::passive_gait_choice_schema().defaults(), slip::slip_start_schema().defaults()})},
+      {"slip.feet",
+       merged({slip::vslip_feet_schema().defaults(), slip::reference_fit_schema().defaults(),
+               slip::passive_gait_choice_schema().defaults(), slip::slip_start_schema().defaults()})},
+      {"slip.knees",
+       merged({slip::vslip_knees_schema().defaults(), slip::reference_fit_schema().defaults(),
+               slip::passive_gait_choice_schema().defaults(), slip::slip_start_schema().defaults()})},
   };
   ASSERT_EQ(models::model_registry().size(), expected.size());
   for (const models::ModelInfo& m : models::model_registry()) {
@@ -145,11 +163,13 @@ TEST(ParameterSchema, RegistryDefaultsAreTheStructDefaults) {
     EXPECT_NE(models::parameter_listing(m.fields).find(m.fields.front().name), std::string::npos);
   }
   // The structs' values themselves, spot-checked against the papers and the previous registry.
-  EXPECT_EQ(models::find_model("classic.bouncing_ball").defaults.at("restitution"), models::BouncingBallParams{}.restitution);
+  EXPECT_EQ(models::find_model("classic.bouncing_ball").defaults.at("restitution"),
+            models::BouncingBallParams{}.restitution);
   EXPECT_EQ(models::find_model("classic.rimless_wheel").defaults.at("angular_velocity"), 1.2);
   EXPECT_EQ(models::find_model("classic.rimless_wheel").defaults.at("spokes"), 8.0);
   EXPECT_EQ(models::find_model("hzd.bauer").defaults.at("target_speed"), hzd::bauer_test_gait().target_speed);
-  EXPECT_EQ(models::find_model("hzd.rabbit").defaults.at("target_speed"), hzd::rabbit_test_gait().target_speed);
+  EXPECT_EQ(models::find_model("hzd.rabbit").defaults.at("target_speed"),
+            hzd::rabbit_test_gait().target_speed);
   EXPECT_EQ(models::find_model("hzd.bauer").defaults.at("phase_guard"), 0.0);
   EXPECT_EQ(models::find_model("hzd.bauer").defaults.at("degree"), 5.0);
   EXPECT_EQ(models::find_model("slip.vslip").defaults.at("harmonics"), 16.0);

@@ -12,7 +12,8 @@ const ParameterSchema<BouncingBallParams>& bouncing_ball_schema() {
           .real("gravity", &P::gravity, "m/s^2", "g, gravitational acceleration", kPositive, kInfinity)
           .real("restitution", &P::restitution, "", "e: rebound speed / impact speed", 0.0, 1.0)
           .real("height", &P::height, "m", "initial height above the floor", 0.0, kInfinity)
-          .real("velocity", &P::velocity, "m/s", "initial vertical velocity (up positive)", -kInfinity, kInfinity);
+          .real("velocity", &P::velocity, "m/s", "initial vertical velocity (up positive)", -kInfinity,
+                kInfinity);
   return schema;
 }
 

@@ -26,7 +26,8 @@ const ParameterSchema<ImpactChainParams>& impact_chain_schema() {
 void ImpactChainParams::validate() const {
   impact_chain_schema().check(*this);
   if (std::abs(amplitude) >= 0.5 * gap)
-    throw std::invalid_argument("impact chain: |amplitude| must be < gap / 2, got " + std::to_string(amplitude));
+    throw std::invalid_argument("impact chain: |amplitude| must be < gap / 2, got " +
+                                std::to_string(amplitude));
 }
 
 hybrid::HybridSystem make_impact_chain(const ImpactChainParams& p) {

@@ -12,7 +12,8 @@ namespace {
 RobotTestGait robot_of(std::string_view robot) {
   if (robot == "bauer") return bauer_test_gait();
   if (robot == "rabbit") return rabbit_test_gait();
-  throw std::invalid_argument("hzd walker: unknown robot '" + std::string(robot) + "' (known: bauer, rabbit)");
+  throw std::invalid_argument("hzd walker: unknown robot '" + std::string(robot) +
+                              "' (known: bauer, rabbit)");
 }
 
 }  // namespace
@@ -23,21 +24,22 @@ const ParameterSchema<WalkerParameters>& walker_schema() {
   constexpr double kHalfPi = std::numbers::pi / 2;
   static const ParameterSchema<S> spec =
       ParameterSchema<S>("hzd test gait")
-          .real("half_step_angle", &S::half_step_angle, "rad", "beta: virtual legs at +-beta at impact; < pi/2",
-                kPositive, kHalfPi)
-          .real("knee_flexion", &S::knee_flexion, "rad", "kappa: knee flexion at impact and of the stance knee",
-                kPositive, kHalfPi)
+          .real("half_step_angle", &S::half_step_angle, "rad",
+                "beta: virtual legs at +-beta at impact; < pi/2", kPositive, kHalfPi)
+          .real("knee_flexion", &S::knee_flexion, "rad",
+                "kappa: knee flexion at impact and of the stance knee", kPositive, kHalfPi)
           .real("swing_knee_bump", &S::swing_knee_bump, "rad", "b: extra swing-knee flexion at mid-step", 0.0,
                 kHalfPi)
           .count("degree", &S::degree, "", "M, Bezier degree of the virtual constraints", 3, 32);
   static const ParameterSchema<P> schema =
       ParameterSchema<P>("hzd walker")
-          .real("target_speed", &P::target_speed, "m/s", "walking speed the trunk-lean solve aims at", kPositive,
-                kInfinity)
+          .real("target_speed", &P::target_speed, "m/s", "walking speed the trunk-lean solve aims at",
+                kPositive, kInfinity)
           .include(&P::spec, spec)
           .real("omega", &P::omega, "rad/s", "PD gains K_P = omega^2 I (eq. (47))", kPositive, kInfinity)
           .real("zeta", &P::zeta, "", "PD gains K_D = 2 zeta omega I", kPositive, kInfinity)
-          .flag("phase_guard", &P::phase_guard, "1: end the step at theta = theta- (eq. (20)); 0: at touchdown")
+          .flag("phase_guard", &P::phase_guard,
+                "1: end the step at theta = theta- (eq. (20)); 0: at touchdown")
           .real("friction_coefficient", &P::friction_coefficient, "", "mu0 of the contact guards (Table 1)",
                 kPositive, kInfinity)
           .real("start_momentum", &P::start_momentum, "", "L1- = start_momentum L1* at the start of a run",
@@ -66,7 +68,8 @@ WalkerModel make_walker_model(std::string_view robot, const WalkerParameters& p)
   m.design = design_test_gait(m.robot, options);
   if (!m.design.converged || !m.design.summary.closed_form.feasible)
     throw std::invalid_argument("hzd walker: no gait of the test family walks at " +
-                                std::to_string(m.robot.target_speed) + " m/s with trunk lean in [0, 0.6] rad");
+                                std::to_string(m.robot.target_speed) +
+                                " m/s with trunk lean in [0, 0.6] rad");
   auto biped = std::make_shared<const multibody::FiveLinkBiped>(m.robot.params);
   m.walker = std::make_shared<const FiveLinkWalker>(biped, m.design.gait, options);
   control::PotentialOptions adaptive;

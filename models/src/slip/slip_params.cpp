@@ -19,8 +19,8 @@ const ParameterSchema<SlipParams>& slip_mechanics_schema() {
       ParameterSchema<P>("SlipParams")
           .real("hip_mass", &P::hip_mass, "kg", "m_h, hip point mass (Table I)", kPositive, kInfinity)
           .real("rest_length", &P::rest_length, "m", "L0, leg rest length", kPositive, kInfinity)
-          .real("attack_angle", &P::attack_angle, "rad", "alpha0, touchdown angle, eq. (1); < pi/2", kPositive,
-                std::numbers::pi / 2)
+          .real("attack_angle", &P::attack_angle, "rad", "alpha0, touchdown angle, eq. (1); < pi/2",
+                kPositive, std::numbers::pi / 2)
           .real("stiffness", &P::stiffness, "N/m", "k0, nominal leg stiffness", kPositive, kInfinity)
           .real("gravity", &P::gravity, "m/s^2", "g0", kPositive, kInfinity);
   return schema;
@@ -43,14 +43,16 @@ const ParameterSchema<SlipParams>& slip_control_schema() {
 }
 
 const ParameterSchema<SlipParams>& slip_params_schema() {
-  static const ParameterSchema<SlipParams> schema =
-      ParameterSchema<SlipParams>("SlipParams").include(slip_mechanics_schema()).include(slip_control_schema());
+  static const ParameterSchema<SlipParams> schema = ParameterSchema<SlipParams>("SlipParams")
+                                                        .include(slip_mechanics_schema())
+                                                        .include(slip_control_schema());
   return schema;
 }
 
 void SlipParams::validate() const {
   slip_params_schema().check(*this);
-  require(transition_margin < rest_length, "transition_margin must lie in (0, rest_length)", transition_margin);
+  require(transition_margin < rest_length, "transition_margin must lie in (0, rest_length)",
+          transition_margin);
   require(attack_angle < std::numbers::pi / 2, "attack_angle must lie in (0, pi/2)", attack_angle);
   require(stiffness_min <= stiffness, "stiffness_min must lie in [0, stiffness]", stiffness_min);
   require(stiffness_max >= stiffness, "stiffness_max must be finite and >= stiffness", stiffness_max);

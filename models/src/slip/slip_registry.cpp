@@ -13,14 +13,14 @@ const ParameterSchema<PassiveGaitChoice>& passive_gait_choice_schema() {
   using P = PassiveGaitChoice;
   static const ParameterSchema<P> schema =
       ParameterSchema<P>("slip gait")
-          .real("target_speed", &P::target_speed, "m/s", "average speed of the passive gait (Sec. VI)", kPositive,
-                kInfinity)
-          .real("energy", &P::energy, "J", "> 0: the passive gait at this energy instead of target_speed", 0.0,
-                kInfinity)
-          .real("energy_lo", &P::energy_lo, "J", "secant bracket on E for target_speed (lower end)", kPositive,
-                kInfinity)
-          .real("energy_hi", &P::energy_hi, "J", "secant bracket on E for target_speed (upper end)", kPositive,
-                kInfinity);
+          .real("target_speed", &P::target_speed, "m/s", "average speed of the passive gait (Sec. VI)",
+                kPositive, kInfinity)
+          .real("energy", &P::energy, "J", "> 0: the passive gait at this energy instead of target_speed",
+                0.0, kInfinity)
+          .real("energy_lo", &P::energy_lo, "J", "secant bracket on E for target_speed (lower end)",
+                kPositive, kInfinity)
+          .real("energy_hi", &P::energy_hi, "J", "secant bracket on E for target_speed (upper end)",
+                kPositive, kInfinity);
   return schema;
 }
 
@@ -28,7 +28,8 @@ const ParameterSchema<SlipStart>& slip_start_schema() {
   using P = SlipStart;
   static const ParameterSchema<P> schema =
       ParameterSchema<P>("slip start")
-          .real("start_height", &P::height, "m", "added to the hip height of the start", -kInfinity, kInfinity)
+          .real("start_height", &P::height, "m", "added to the hip height of the start", -kInfinity,
+                kInfinity)
           .real("start_momentum", &P::momentum_factor, "", "factor on the horizontal momenta of the start",
                 kPositive, kInfinity)
           .real("start_vertical_momentum", &P::vertical_momentum, "kg m/s", "added to p2 at the start",
@@ -39,7 +40,8 @@ const ParameterSchema<SlipStart>& slip_start_schema() {
 const ParameterSchema<ReferenceFitParams>& reference_fit_schema() {
   static const ParameterSchema<ReferenceFitParams> schema =
       ParameterSchema<ReferenceFitParams>("slip reference")
-          .count("harmonics", &ReferenceFitParams::harmonics, "", "N of the Fourier reference (footnote 1)", 1, 64);
+          .count("harmonics", &ReferenceFitParams::harmonics, "", "N of the Fourier reference (footnote 1)",
+                 1, 64);
   return schema;
 }
 
@@ -156,7 +158,8 @@ ModelInstance make_vslip_instance(const VslipModelParams& p) {
 ModelInstance make_feet_instance(const FeetModelParams& p) {
   p.feet.validate();
   const HipReference ref = hip_reference(*slip_reference(p.feet, p.gait, p.reference));
-  const Eigen::VectorXd lo = feet_lift_off_map(p.feet, ref.step_length, reference_lift_off_state(p.feet, ref));
+  const Eigen::VectorXd lo =
+      feet_lift_off_map(p.feet, ref.step_length, reference_lift_off_state(p.feet, ref));
   ModelInstance m;
   m.system = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(p.feet, ref, {.audit = true}));
   m.initial_mode = "single_support";

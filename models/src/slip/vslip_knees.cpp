@@ -201,7 +201,8 @@ const ParameterSchema<VslipKneesParams>& vslip_knees_schema() {
           .include(&P::base, vslip_feet_schema())
           .real("kappa_l", &P::kappa_l, "1/s^2", "swing-length gain kappa_l (Sec. V-C)", kPositive, kInfinity)
           .real("kappa_n", &P::kappa_n, "1/s", "swing-length damping gain kappa_n", kPositive, kInfinity)
-          .real("retraction", &P::retraction, "m", "Delta, swing-leg retraction; < rest_length", 0.0, kInfinity);
+          .real("retraction", &P::retraction, "m", "Delta, swing-leg retraction; < rest_length", 0.0,
+                kInfinity);
   return schema;
 }
 

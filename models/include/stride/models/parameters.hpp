@@ -84,7 +84,8 @@ class ParameterSchema {
   /// A real parameter stored in `member`, admissible in [lower, upper] (see kPositive, kInfinity).
   ParameterSchema& real(std::string name, double P::*member, std::string unit, std::string doc, double lower,
                         double upper) {
-    add({std::move(name), std::move(unit), std::move(doc), lower, upper, false, 0.0},
+    add(
+        {std::move(name), std::move(unit), std::move(doc), lower, upper, false, 0.0},
         [member](const P& p) { return p.*member; }, [member](P& p, double v) { p.*member = v; });
     return *this;
   }
@@ -92,7 +93,8 @@ class ParameterSchema {
   /// An integer parameter (a count) stored in `member`, admissible in [lower, upper].
   ParameterSchema& count(std::string name, int P::*member, std::string unit, std::string doc, int lower,
                          int upper) {
-    add({std::move(name), std::move(unit), std::move(doc), static_cast<double>(lower),
+    add(
+        {std::move(name), std::move(unit), std::move(doc), static_cast<double>(lower),
          static_cast<double>(upper), true, 0.0},
         [member](const P& p) { return static_cast<double>(p.*member); },
         [member](P& p, double v) { p.*member = static_cast<int>(v); });
@@ -101,17 +103,19 @@ class ParameterSchema {
 
   /// A switch stored in `member`: the integer 0 (false) or 1 (true).
   ParameterSchema& flag(std::string name, bool P::*member, std::string doc) {
-    add({std::move(name), "", std::move(doc), 0.0, 1.0, true, 0.0},
-        [member](const P& p) { return p.*member ? 1.0 : 0.0; }, [member](P& p, double v) { p.*member = v != 0.0; });
+    add(
+        {std::move(name), "", std::move(doc), 0.0, 1.0, true, 0.0},
+        [member](const P& p) { return p.*member ? 1.0 : 0.0; },
+        [member](P& p, double v) { p.*member = v != 0.0; });
     return *this;
   }
 
   /// Every field of `base`, a schema of P itself or of a base class of P.
   template <class B>
-    requires std::is_base_of_v<B, P>
-  ParameterSchema& include(const ParameterSchema<B>& base) {
+  requires std::is_base_of_v<B, P> ParameterSchema& include(const ParameterSchema<B>& base) {
     for (const auto& f : base.entries_) {
-      add(f.info, [get = f.get](const P& p) { return get(static_cast<const B&>(p)); },
+      add(
+          f.info, [get = f.get](const P& p) { return get(static_cast<const B&>(p)); },
           [set = f.set](P& p, double v) { set(static_cast<B&>(p), v); });
     }
     return *this;
@@ -121,7 +125,8 @@ class ParameterSchema {
   template <class S>
   ParameterSchema& include(S P::*member, const ParameterSchema<S>& sub) {
     for (const auto& f : sub.entries_) {
-      add(f.info, [member, get = f.get](const P& p) { return get(p.*member); },
+      add(
+          f.info, [member, get = f.get](const P& p) { return get(p.*member); },
           [member, set = f.set](P& p, double v) { set(p.*member, v); });
     }
     return *this;
@@ -137,7 +142,9 @@ class ParameterSchema {
   /// `base` with every field present in `values` overridden.
   /// \throws std::invalid_argument for a key that is not a field (listing the fields) or a value
   ///   check_field refuses.
-  [[nodiscard]] P read(const ParameterSet& values, P base = P{}) const { return assign(values, std::move(base), true); }
+  [[nodiscard]] P read(const ParameterSet& values, P base = P{}) const {
+    return assign(values, std::move(base), true);
+  }
 
   /// As read(), but keys that are not fields are ignored: for a table holding the parameters of
   /// several structs (a model's full table read into one of its parts).
