@@ -1,11 +1,14 @@
 # The `stride` command line program: `stride simulate`, `report`, `models`, `orbit`, `floquet`,
 # `basin`, `continue`.
 find_package(tomlplusplus 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 CONFIG REQUIRED)
 
 add_executable(stride_cli
   main.cpp
   analysis_commands.cpp
+  analysis_output.cpp
+  basin_command.cpp
   claims.cpp
   command_line.cpp
   commands.cpp
@@ -14,6 +17,7 @@ add_executable(stride_cli
   output.cpp
   python_script.cpp
   report.cpp
+  report_stability.cpp
   run.cpp
   mpi_basin.cpp
   scenario.cpp
@@ -28,7 +32,7 @@ add_executable(stride_cli
   study_registry.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::studies tomlplusplus::tomlplusplus
-                                         CLI11::CLI11 stride_warnings)
+                                         CLI11::CLI11 nlohmann_json::nlohmann_json stride_warnings)
 # Optional MPI (Debian's OpenMPI: libopenmpi-dev, openmpi-bin): `stride basin` under mpirun
 # spreads the samples over the ranks. The library stays MPI-free; only mpi_basin.cpp uses it.
 option(STRIDE_ENABLE_MPI "Build `stride basin` with MPI support when OpenMPI is found" ON)

@@ -1,179 +1,98 @@
 #include "json.hpp"
 
-#include <array>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
+
+#include "stride/studies/text.hpp"
 
 namespace stride::cli {
 
-std::string format_number(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  std::array<char, 64> buffer{};
-  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  if (ec != std::errc()) return "nan";  // cannot happen with 64 characters
-  return std::string(buffer.data(), end);
-}
+std::string format_number(double value) { return studies::format_number(value); }
 
-std::string format_rounded(double value, int digits) {
-  if (!std::isfinite(value)) return format_number(value);
-  std::array<char, 64> buffer{};
-  std::snprintf(buffer.data(), buffer.size(), "%.*g", digits, value);
-  return std::string(buffer.data());
-}
+std::string format_rounded(double value, int digits) { return studies::format_rounded(value, digits); }
 
-std::string json_quote(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          std::array<char, 8> buffer{};
-          std::snprintf(buffer.data(), buffer.size(), "\\u%04x", static_cast<unsigned>(c));
-          out += buffer.data();
-        } else {
-          out.push_back(c);  // UTF-8 passes through unchanged
-        }
-    }
+std::string json_quote(std::string_view text) { return nlohmann::json(std::string(text)).dump(); }
+
+JsonWriter::~JsonWriter() = default;
+
+nlohmann::ordered_json& JsonWriter::slot() {
+  if (stack_.empty()) {
+    if (!root_.is_null() || done_) throw std::logic_error("JsonWriter: a second top-level value");
+    return root_;
   }
-  out.push_back('"');
-  return out;
-}
-
-void JsonWriter::newline() {
-  out_ << '\n';
-  for (size_t i = 0; i < stack_.size(); ++i) out_ << "  ";
-}
-
-void JsonWriter::before_value() {
-  if (after_key_) {
-    after_key_ = false;
-    return;
+  nlohmann::ordered_json& top = *stack_.back();
+  if (top.is_object()) {
+    if (!pending_key_) throw std::logic_error("JsonWriter: a value in an object needs a key first");
+    nlohmann::ordered_json& v = top[*pending_key_];
+    pending_key_.reset();
+    return v;
   }
-  if (stack_.empty()) return;
-  Level& level = stack_.back();
-  if (level.object) throw std::logic_error("JsonWriter: value inside an object without a key");
-  if (level.count++ > 0) out_ << ',';
-  newline();
+  top.push_back(nullptr);
+  return top.back();
+}
+
+JsonWriter& JsonWriter::put(nlohmann::ordered_json v) {
+  slot() = std::move(v);
+  if (stack_.empty()) finish();
+  return *this;
+}
+
+void JsonWriter::finish() {
+  out_ << root_.dump(2);
+  done_ = true;
 }
 
 JsonWriter& JsonWriter::key(std::string_view name) {
-  if (stack_.empty() || !stack_.back().object || after_key_) {
-    throw std::logic_error("JsonWriter: key outside an object");
-  }
-  Level& level = stack_.back();
-  if (level.count++ > 0) out_ << ',';
-  newline();
-  out_ << json_quote(name) << ": ";
-  after_key_ = true;
+  if (stack_.empty() || !stack_.back()->is_object() || pending_key_)
+    throw std::logic_error("JsonWriter: key outside an object or after another key");
+  pending_key_ = std::string(name);
   return *this;
 }
 
 JsonWriter& JsonWriter::begin_object() {
-  before_value();
-  out_ << '{';
-  stack_.push_back({true, 0});
-  return *this;
-}
-
-JsonWriter& JsonWriter::end_object() {
-  if (stack_.empty() || !stack_.back().object || after_key_) {
-    throw std::logic_error("JsonWriter: unbalanced end_object");
-  }
-  const bool empty = stack_.back().count == 0;
-  stack_.pop_back();
-  if (!empty) newline();
-  out_ << '}';
-  if (stack_.empty()) out_ << '\n';
+  nlohmann::ordered_json& v = slot();
+  v = nlohmann::ordered_json::object();
+  stack_.push_back(&v);
   return *this;
 }
 
 JsonWriter& JsonWriter::begin_array() {
-  before_value();
-  out_ << '[';
-  stack_.push_back({false, 0});
+  nlohmann::ordered_json& v = slot();
+  v = nlohmann::ordered_json::array();
+  stack_.push_back(&v);
+  return *this;
+}
+
+JsonWriter& JsonWriter::end_object() {
+  if (stack_.empty() || !stack_.back()->is_object() || pending_key_)
+    throw std::logic_error("JsonWriter: end_object without a matching begin_object");
+  stack_.pop_back();
+  if (stack_.empty()) finish();
   return *this;
 }
 
 JsonWriter& JsonWriter::end_array() {
-  if (stack_.empty() || stack_.back().object) throw std::logic_error("JsonWriter: unbalanced end_array");
-  const bool empty = stack_.back().count == 0;
+  if (stack_.empty() || !stack_.back()->is_array())
+    throw std::logic_error("JsonWriter: end_array without a matching begin_array");
   stack_.pop_back();
-  if (!empty) newline();
-  out_ << ']';
-  if (stack_.empty()) out_ << '\n';
+  if (stack_.empty()) finish();
   return *this;
 }
 
-JsonWriter& JsonWriter::value(std::string_view text) {
-  before_value();
-  out_ << json_quote(text);
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(double number) {
-  before_value();
-  out_ << (std::isfinite(number) ? format_number(number) : "null");
-  return *this;
-}
-
+JsonWriter& JsonWriter::value(std::string_view text) { return put(std::string(text)); }
+JsonWriter& JsonWriter::value(double number) { return std::isfinite(number) ? put(number) : null(); }
 JsonWriter& JsonWriter::value(std::optional<double> number) { return number ? value(*number) : null(); }
-
-JsonWriter& JsonWriter::value(long number) {
-  before_value();
-  out_ << number;
-  return *this;
-}
-
-JsonWriter& JsonWriter::value(bool flag) {
-  before_value();
-  out_ << (flag ? "true" : "false");
-  return *this;
-}
-
-JsonWriter& JsonWriter::null() {
-  before_value();
-  out_ << "null";
-  return *this;
-}
+JsonWriter& JsonWriter::value(long number) { return put(number); }
+JsonWriter& JsonWriter::value(bool flag) { return put(flag); }
+JsonWriter& JsonWriter::null() { return put(nullptr); }
 
 JsonWriter& JsonWriter::value(const hybrid::Vector& numbers) {
-  before_value();
-  out_ << '[';
-  for (Eigen::Index i = 0; i < numbers.size(); ++i) {
-    if (i > 0) out_ << ", ";
-    out_ << (std::isfinite(numbers[i]) ? format_number(numbers[i]) : "null");
-  }
-  out_ << ']';
-  return *this;
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < numbers.size(); ++i)
+    a.push_back(std::isfinite(numbers[i]) ? nlohmann::ordered_json(numbers[i]) : nlohmann::ordered_json());
+  return put(std::move(a));
 }
 
-JsonWriter& JsonWriter::value(const std::vector<std::string>& texts) {
-  before_value();
-  out_ << '[';
-  for (size_t i = 0; i < texts.size(); ++i) {
-    if (i > 0) out_ << ", ";
-    out_ << json_quote(texts[i]);
-  }
-  out_ << ']';
-  return *this;
-}
+JsonWriter& JsonWriter::value(const std::vector<std::string>& texts) { return put(texts); }
 
 }  // namespace stride::cli

@@ -1,13 +1,16 @@
 #pragma once
 /// \file json.hpp
-/// Number formatting shared by the CSV, JSON and Markdown writers, and a small streaming JSON
-/// writer (pretty-printed, deterministic: keys come out in the order they are written).
+/// Number formatting shared by the CSV, JSON and Markdown writers (studies/text.hpp), and a
+/// streaming front end to nlohmann::json (pretty-printed, deterministic: keys come out in the
+/// order they are written).
 
 #include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "stride/hybrid/types.hpp"
 
@@ -23,12 +26,16 @@ std::string format_rounded(double value, int digits);
 /// `text` as a JSON string literal, with quotes and escapes.
 std::string json_quote(std::string_view text);
 
-/// Writes JSON to a stream: objects and arrays nest, commas and indentation are automatic.
-/// Non-finite numbers and empty optionals are written as null. Misuse (a value where a key is
-/// expected, unbalanced ends) throws std::logic_error.
+/// Builds a JSON document (nlohmann::ordered_json) with begin/end calls and writes it to the
+/// stream when the top-level value is complete. Non-finite numbers and empty optionals are
+/// written as null. Misuse (a value where a key is expected, unbalanced ends) throws
+/// std::logic_error.
 class JsonWriter {
  public:
   explicit JsonWriter(std::ostream& out) : out_(out) {}
+  ~JsonWriter();
+  JsonWriter(const JsonWriter&) = delete;
+  JsonWriter& operator=(const JsonWriter&) = delete;
 
   JsonWriter& begin_object();
   JsonWriter& end_object();
@@ -58,15 +65,14 @@ class JsonWriter {
   }
 
  private:
-  struct Level {
-    bool object = false;
-    int count = 0;
-  };
-  void before_value();
-  void newline();
+  nlohmann::ordered_json& slot();  ///< where the next value goes
+  JsonWriter& put(nlohmann::ordered_json v);
+  void finish();
   std::ostream& out_;
-  std::vector<Level> stack_;
-  bool after_key_ = false;
+  nlohmann::ordered_json root_;
+  std::vector<nlohmann::ordered_json*> stack_;
+  std::optional<std::string> pending_key_;
+  bool done_ = false;
 };
 
 }  // namespace stride::cli

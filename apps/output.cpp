@@ -135,6 +135,10 @@ void write_events_json(const RunRecord& run, const std::filesystem::path& path) 
   json.key("status").begin_object();
   json.field("reason", hybrid::to_string(r.status.reason)).field("time", r.status.time);
   json.field("message", r.status.message).field("ok", r.status.ok());
+  if (r.status.guard) {
+    json.field("guard", r.status.guard_name).field("guard_index", static_cast<long>(*r.status.guard));
+    json.field("guard_mode", run.mode_name(r.status.guard_mode));
+  }
   json.end_object();
   json.key("counters").begin_object();
   json.field("rhs_evaluations", r.counters.rhs_evaluations);
@@ -160,6 +164,7 @@ void write_events_json(const RunRecord& run, const std::filesystem::path& path) 
     json.field("mode_before", run.mode_name(ev.mode_before))
         .field("mode_after", run.mode_name(ev.mode_after));
     json.field("terminal", ev.terminal);
+    json.field("direction", ev.direction == hybrid::Crossing::kRising ? "rising" : "falling");
     json.field("state_before", ev.state_before).field("state_after", ev.state_after);
     json.end_object();
   }

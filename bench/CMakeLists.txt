@@ -1,6 +1,7 @@
 # Google Benchmark programs (built when STRIDE_BUILD_BENCH is ON; run them with
 # bench/run_benchmarks.sh, which also writes bench/results/*.json and SUMMARY.txt).
 find_package(benchmark REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # bench_events: cost of an event (wall time, RHS and guard evaluations per event) on every
 # back end, and the overhead of event location (pass-through vs restart vs no guard).
@@ -30,6 +31,8 @@ target_link_libraries(bench_hzd PRIVATE stride_analysis stride_models benchmark:
 
 # bench_vslip_feet: the V-SLIP with feet closed loop (issue #4): the reference's Fourier series,
 # the RHS of both phases, one step and one Poincaré map with CVODE BDF and Adams;
-# `bench_vslip_feet --export-peer FILE` feeds the scipy peer (bench/peers/run_vslip_feet_peer.sh).
+# `bench_vslip_feet --export-peer FILE` feeds the scipy peer (bench/peers/run_vslip_feet_peer.sh);
+# the peer's input is written by the header-only vslip_feet_peer_input.hpp (nlohmann::json).
 add_executable(bench_vslip_feet vslip_feet_bench.cpp)
-target_link_libraries(bench_vslip_feet PRIVATE stride_analysis stride_models benchmark::benchmark stride_warnings)
+target_link_libraries(bench_vslip_feet PRIVATE stride_analysis stride_models benchmark::benchmark
+                      nlohmann_json::nlohmann_json stride_warnings)

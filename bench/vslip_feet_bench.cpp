@@ -8,9 +8,10 @@
 //
 //   bench_vslip_feet [Google Benchmark flags]
 //   bench_vslip_feet --export-peer FILE [--repeats N]
-//       writes the input of the scipy peer (bench/peers/vslip_feet_peer.py, from
-//       vslip_feet_peer_json()) plus Stride's own results of the same step and map and its wall
-//       time per step and per map (median of N repetitions, each integrator);
+//       writes the input of the scipy peer (bench/peers/vslip_feet_peer.py; the layout of
+//       vslip_feet_peer_input.hpp, written with nlohmann::json) plus Stride's own results of the
+//       same step and map and its wall time per step and per map (median of N repetitions, each
+//       integrator);
 //       bench/peers/run_vslip_feet_peer.sh runs both sides and writes VSLIP_FEET_PEER.txt.
 #include <benchmark/benchmark.h>
 
@@ -22,12 +23,15 @@
 #include <ctime>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "peer_main.hpp"
 #include "stride/analysis/poincare.hpp"
 #include "stride/models/slip/vslip_feet.hpp"
+#include "vslip_feet_peer_input.hpp"
 
 namespace {
 
@@ -245,20 +249,20 @@ Timing median_seconds(int repeats, F&& f) {
   return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
-void write_vector(std::ofstream& f, const Eigen::VectorXd& v) {
-  f << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v(i);
-  f << "]";
+nlohmann::ordered_json json_vector(const Eigen::VectorXd& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
 }
 
 int export_peer(const char* path, int repeats) {
   const Setup& s = setup();
-  std::string input = slip::vslip_feet_peer_json(s.params, *s.gait, s.start, s.section);
-  input.erase(input.find_last_of('}'));  // reopen the object and append Stride's results
-  while (!input.empty() && (input.back() == '\n' || input.back() == ' ')) input.pop_back();
-  std::ofstream f(path);
-  f.precision(17);
-  f << input << ",\n \"rtol\": " << kRtol << ", \"atol\": " << kAtol << ", \"stride_repeats\": " << repeats;
+  // The peer's input, then Stride's own results of the same step and map (read by
+  // bench/peers/run_vslip_feet_peer.sh, ignored by the peer).
+  nlohmann::ordered_json out = stride::bench::vslip_feet_peer_input(s.params, *s.gait, s.start, s.section);
+  out["rtol"] = kRtol;
+  out["atol"] = kAtol;
+  out["stride_repeats"] = repeats;
   // The lift-off reset of the section state: a plain run from it to the next lift-off is the
   // Poincaré map's trajectory (for its RHS count).
   const Eigen::VectorXd after = slip::feet_lift_off_map(s.params, s.reference.step_length, s.section);
@@ -282,21 +286,31 @@ int export_peer(const char* path, int repeats) {
     }
     const Timing map_s = median_seconds(repeats, [&] { benchmark::DoNotOptimize(map.evaluate(s.section)); });
     const long map_rhs = sim.run(0, 0.0, after, 20.0).counters.rhs_evaluations;
-    f << ",\n \"" << key << "\": {\"step_state\": ";
-    write_vector(f, step.final_state);
-    f << ", \"step_time\": " << step.final_time << ", \"step_seconds\": " << step_s.wall
-      << ", \"step_cpu_seconds\": " << step_s.cpu
-      << ", \"step_rhs_evaluations\": " << step.counters.rhs_evaluations << ",\n   \"map_state\": ";
-    write_vector(f, ret.state);
-    f << ", \"map_time\": " << ret.return_time << ", \"map_seconds\": " << map_s.wall
-      << ", \"map_cpu_seconds\": " << map_s.cpu << ", \"map_rhs_evaluations\": " << map_rhs << "}";
+    nlohmann::ordered_json r;
+    r["step_state"] = json_vector(step.final_state);
+    r["step_time"] = step.final_time;
+    r["step_seconds"] = step_s.wall;
+    r["step_cpu_seconds"] = step_s.cpu;
+    r["step_rhs_evaluations"] = static_cast<long>(step.counters.rhs_evaluations);
+    r["map_state"] = json_vector(ret.state);
+    r["map_time"] = ret.return_time;
+    r["map_seconds"] = map_s.wall;
+    r["map_cpu_seconds"] = map_s.cpu;
+    r["map_rhs_evaluations"] = map_rhs;
+    out[key] = std::move(r);
     std::printf("bench_vslip_feet: %-6s step %.4g ms CPU (%ld RHS), map %.4g ms CPU (median of %d)\n",
                 key.c_str(), step_s.cpu * 1e3, static_cast<long>(step.counters.rhs_evaluations),
                 map_s.cpu * 1e3, repeats);
   }
-  f << "\n}\n";
+  std::ofstream f(path);
+  f << out.dump(1) << "\n";
+  f.close();
+  if (!f) {
+    std::fprintf(stderr, "bench_vslip_feet: cannot write %s\n", path);
+    return 1;
+  }
   std::printf("bench_vslip_feet: wrote %s\n", path);
-  return f ? 0 : 1;
+  return 0;
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 include(GoogleTest)
 
 # One executable per source folder; the tree mirrors the library's.
@@ -22,6 +23,7 @@ stride_add_test_executable(hybrid_tests
 file(GLOB STRIDE_MODEL_FAMILY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*/*_test.cpp)
 stride_add_test_executable(models_tests
   models/impact_chain_test.cpp models/parameters_test.cpp ${STRIDE_MODEL_FAMILY_TESTS})
+target_link_libraries(models_tests PRIVATE nlohmann_json::nlohmann_json)
 # Studies (one per paper): their numbers, from tests/studies/*_test.cpp.
 file(GLOB STRIDE_STUDY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*_test.cpp)
 if(STRIDE_STUDY_TESTS)

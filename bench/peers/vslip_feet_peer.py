@@ -16,7 +16,8 @@ Input: a JSON file (or '-' for stdin) with
    "section_state": [6 double-support entries, just before a lift-off]   (for --mode poincare)}
 Missing params take Visser Table I values; the Fourier series are those of Stride's
 ReferenceGait (s(x) = mean + sum_k cos_k cos(k w x) + sin_k sin(k w x), w = 2 pi / period).
-Stride writes this file with stride::models::slip::vslip_feet_peer_json().
+Stride writes this file with `bench_vslip_feet --export-peer FILE` (bench/vslip_feet_peer_input.hpp,
+nlohmann::json; extra keys with Stride's own results are ignored here).
 
 Usage:
   vslip_feet_peer.py INPUT.json --mode step      [--repeat N] [--rtol 1e-8] [--atol 1e-10] [--method RK45]

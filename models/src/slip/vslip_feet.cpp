@@ -824,46 +824,4 @@ SwingStepResponse vslip_feet_step_response(const VslipFeetParams& p, const HipRe
                              tolerance, simulator);
 }
 
-namespace {
-void json_vector(std::ostringstream& o, const Eigen::VectorXd& v) {
-  o << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v[i];
-  o << "]";
-}
-void json_series(std::ostringstream& o, const FourierSeries& f) {
-  o << "{\"period\": " << f.period << ", \"mean\": " << f.mean << ", \"cos\": ";
-  json_vector(o, f.cos_coeffs);
-  o << ", \"sin\": ";
-  json_vector(o, f.sin_coeffs);
-  o << "}";
-}
-}  // namespace
-
-std::string vslip_feet_peer_json(const VslipFeetParams& p, const ReferenceGait& gait,
-                                 const Eigen::VectorXd& state, const Eigen::VectorXd& section_state) {
-  check_size("vslip_feet_peer_json: state", state.size(), kFeetSingleSupportDim, kFeetSingleSupportDim);
-  check_size("vslip_feet_peer_json: section_state", section_state.size(), kDoubleSupportDim,
-             kDoubleSupportDim);
-  std::ostringstream o;
-  o.precision(17);
-  o << "{\n \"params\": {\"hip_mass\": " << p.hip_mass << ", \"rest_length\": " << p.rest_length
-    << ", \"transition_margin\": " << p.transition_margin << ", \"attack_angle\": " << p.attack_angle
-    << ", \"stiffness\": " << p.stiffness << ", \"stiffness_min\": " << p.stiffness_min
-    << ", \"stiffness_max\": " << p.stiffness_max << ", \"kappa_p\": " << p.kappa_p
-    << ", \"kappa_d\": " << p.kappa_d << ", \"kappa_v\": " << p.kappa_v << ", \"gravity\": " << p.gravity
-    << ", \"foot_mass\": " << p.foot_mass << ", \"kappa_a\": " << p.kappa_a << ", \"kappa_w\": " << p.kappa_w
-    << "},\n";
-  o << " \"reference\": {\"step_length\": " << gait.step_length()
-    << ", \"single_support_time\": " << gait.single_support_time() << ",\n  \"height\": ";
-  json_series(o, gait.height_series());
-  o << ",\n  \"speed\": ";
-  json_series(o, gait.speed_series());
-  o << "},\n \"state\": ";
-  json_vector(o, state);
-  o << ",\n \"section_state\": ";
-  json_vector(o, section_state);
-  o << "\n}\n";
-  return o.str();
-}
-
 }  // namespace stride::models::slip

@@ -17,11 +17,14 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "../../../bench/vslip_feet_peer_input.hpp"  // the peer's input (header-only, nlohmann::json)
 #include "stride/analysis/periodic_orbit.hpp"
 #include "swing_test_support.hpp"
 
@@ -319,26 +322,85 @@ TEST(SlipFeet, CvodeAndOdeintAgreeOnOneStep) {
   EXPECT_NEAR(a.abs_port_work, b.abs_port_work, 1e-6);
 }
 
-/// The numbers of the array after `"key": [` in a JSON text (the peer's flat output).
-std::vector<double> json_array(const std::string& text, const std::string& key) {
+/// The entries of the JSON array `a` (empty when it is not an array of numbers).
+std::vector<double> json_doubles(const nlohmann::json& a) {
   std::vector<double> v;
-  const auto at = text.find("\"" + key + "\"");
-  if (at == std::string::npos) return v;
-  std::istringstream in(text.substr(text.find('[', at) + 1));
-  double d;
-  char sep;
-  while (in >> d) {
-    v.push_back(d);
-    if (!(in >> sep) || sep == ']') break;
+  if (!a.is_array()) return v;
+  for (const auto& x : a) {
+    if (!x.is_number()) return {};
+    v.push_back(x.get<double>());
   }
   return v;
 }
 
-/// The number after `"key": ` in a JSON text.
-double json_number(const std::string& text, const std::string& key) {
-  const auto at = text.find("\"" + key + "\"");
-  if (at == std::string::npos) return std::nan("");
-  return std::stod(text.substr(text.find(':', at) + 1));
+/// The peer's output parsed (a discarded value when it is not JSON, e.g. "failed").
+nlohmann::json parse_peer(const std::string& text) { return nlohmann::json::parse(text, nullptr, false); }
+
+/// A number of the peer's output (NaN when missing).
+double json_number(const nlohmann::json& out, const char* key) {
+  return out.is_object() && out.contains(key) && out[key].is_number() ? out[key].get<double>() : std::nan("");
+}
+
+/// The FourierSeries described by one series object of the peer input.
+FourierSeries series_from_json(const nlohmann::json& j) {
+  FourierSeries f;
+  f.period = j.at("period").get<double>();
+  f.mean = j.at("mean").get<double>();
+  const std::vector<double> c = json_doubles(j.at("cos")), s = json_doubles(j.at("sin"));
+  f.cos_coeffs = Eigen::Map<const Eigen::VectorXd>(c.data(), static_cast<Eigen::Index>(c.size()));
+  f.sin_coeffs = Eigen::Map<const Eigen::VectorXd>(s.data(), static_cast<Eigen::Index>(s.size()));
+  return f;
+}
+
+// The peer's input (bench/vslip_feet_peer_input.hpp, as the text file the peer reads) carries
+// what the peer needs exactly: the Fourier series parsed back reproduce the reference's height
+// and speed (value and both derivatives) at several q1 to 1e-15, the parameters, D, T_swing and
+// both start states round-trip bit for bit, and wrong state sizes are refused.
+TEST(SlipFeet, PeerInputRoundTripsTheReferenceGaitAndTheStates) {
+  const VslipFeetParams& p = params();
+  const ReferenceGait gait = make_reference_gait(SlipParams{});
+  const auto sys = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(p, paper_reference()));
+  const Eigen::VectorXd section = lift_off_section_state(*sys, start_state(), 3);
+  const std::string text = bench::vslip_feet_peer_input(p, gait, start_state(), section).dump(1);
+  const nlohmann::json in = nlohmann::json::parse(text);
+  const nlohmann::json& ref = in.at("reference");
+  EXPECT_EQ(ref.at("step_length").get<double>(), gait.step_length());
+  EXPECT_EQ(ref.at("single_support_time").get<double>(), gait.single_support_time());
+  const FourierSeries height = series_from_json(ref.at("height"));
+  const FourierSeries speed = series_from_json(ref.at("speed"));
+  ASSERT_EQ(height.harmonics(), gait.height_series().harmonics());
+  ASSERT_EQ(speed.harmonics(), gait.speed_series().harmonics());
+  EXPECT_GT(height.harmonics(), 0);
+  // Shortest round-trip doubles: the coefficients come back bit for bit.
+  EXPECT_TRUE(height.cos_coeffs == gait.height_series().cos_coeffs);
+  EXPECT_TRUE(height.sin_coeffs == gait.height_series().sin_coeffs);
+  EXPECT_TRUE(speed.cos_coeffs == gait.speed_series().cos_coeffs);
+  EXPECT_TRUE(speed.sin_coeffs == gait.speed_series().sin_coeffs);
+  EXPECT_EQ(height.period, gait.height_series().period);
+  EXPECT_EQ(height.mean, gait.height_series().mean);
+  for (const double q1 : {-0.37, -0.1, 0.0, 0.123456789, 0.29, 0.5}) {
+    const FourierSample h = height.evaluate(q1), h_ref = gait.height_series().evaluate(q1);
+    EXPECT_NEAR(height.value(q1), gait.height_series().value(q1), 1e-15) << "q1 = " << q1;
+    EXPECT_NEAR(h.value, h_ref.value, 1e-15) << "q1 = " << q1;
+    EXPECT_NEAR(h.derivative, h_ref.derivative, 1e-15) << "q1 = " << q1;
+    EXPECT_NEAR(h.second_derivative, h_ref.second_derivative, 1e-15) << "q1 = " << q1;
+    EXPECT_NEAR(speed.value(q1), gait.speed_series().value(q1), 1e-15) << "q1 = " << q1;
+  }
+  const nlohmann::json& jp = in.at("params");
+  EXPECT_EQ(jp.size(), 14U);
+  EXPECT_EQ(jp.at("hip_mass").get<double>(), p.hip_mass);
+  EXPECT_EQ(jp.at("attack_angle").get<double>(), p.attack_angle);
+  EXPECT_EQ(jp.at("gravity").get<double>(), p.gravity);
+  EXPECT_EQ(jp.at("foot_mass").get<double>(), p.foot_mass);
+  EXPECT_EQ(jp.at("kappa_w").get<double>(), p.kappa_w);
+  const std::vector<double> x = json_doubles(in.at("state")), xs = json_doubles(in.at("section_state"));
+  ASSERT_EQ(x.size(), static_cast<size_t>(kFeetSingleSupportDim));
+  ASSERT_EQ(xs.size(), static_cast<size_t>(kDoubleSupportDim));
+  for (int i = 0; i < kFeetSingleSupportDim; ++i) EXPECT_EQ(x[i], start_state()[i]) << "entry " << i;
+  for (int i = 0; i < kDoubleSupportDim; ++i) EXPECT_EQ(xs[i], section[i]) << "entry " << i;
+  EXPECT_THROW((void)bench::vslip_feet_peer_input(p, gait, section, section), std::invalid_argument);
+  EXPECT_THROW((void)bench::vslip_feet_peer_input(p, gait, start_state(), start_state()),
+               std::invalid_argument);
 }
 
 /// Runs bench/peers/vslip_feet_peer.py on `input` in `mode`; empty when python3 or scipy is missing.
@@ -371,26 +433,30 @@ TEST(SlipFeet, PythonPeerAgreesOnAStepAndAPoincareMap) {
   const ReferenceGait gait = make_reference_gait(SlipParams{});
   const auto sys = std::make_shared<const hybrid::HybridSystem>(make_vslip_feet(p, paper_reference()));
   const Eigen::VectorXd section = lift_off_section_state(*sys, start_state(), 3);
-  const std::string input = vslip_feet_peer_json(p, gait, start_state(), section);
-  const std::string step_out = run_peer(input, "step");
-  if (step_out.empty()) GTEST_SKIP() << "no /usr/bin/python3 with scipy";
+  const std::string input = bench::vslip_feet_peer_input(p, gait, start_state(), section).dump(1);
+  const std::string step_text = run_peer(input, "step");
+  if (step_text.empty()) GTEST_SKIP() << "no /usr/bin/python3 with scipy";
+  const nlohmann::json step_out = parse_peer(step_text);
   hybrid::SimulatorOptions tight;
   tight.rtol = 1e-10;
   tight.atol = 1e-12;
   const WalkResult w = walk_vslip_feet(p, paper_reference(), start_state(), 1, tight);
   ASSERT_TRUE(w.ok) << w.message;
-  const std::vector<double> peer_step = json_array(step_out, "state");
-  ASSERT_EQ(peer_step.size(), static_cast<size_t>(kFeetSingleSupportDim)) << step_out;
+  ASSERT_TRUE(step_out.is_object()) << step_text;
+  const std::vector<double> peer_step = json_doubles(step_out.value("state", nlohmann::json()));
+  ASSERT_EQ(peer_step.size(), static_cast<size_t>(kFeetSingleSupportDim)) << step_text;
   for (int i = 0; i < kFeetSingleSupportDim; ++i)
     EXPECT_NEAR(peer_step[i], w.final_state[i], 1e-6) << "entry " << i;
-  const std::string map_out = run_peer(input, "poincare");
+  const std::string map_text = run_peer(input, "poincare");
+  const nlohmann::json map_out = parse_peer(map_text);
+  ASSERT_TRUE(map_out.is_object()) << map_text;
   analysis::PoincareOptions po;
   po.simulator = tight;
   analysis::PoincareMap map(sys, analysis::Section::event("double_support_band", "lift_off"), po);
   const analysis::PoincareReturn ret = map.evaluate(section);
   ASSERT_TRUE(ret.ok()) << ret.message;
-  const std::vector<double> peer_map = json_array(map_out, "state");
-  ASSERT_EQ(peer_map.size(), static_cast<size_t>(kDoubleSupportDim)) << map_out;
+  const std::vector<double> peer_map = json_doubles(map_out.value("state", nlohmann::json()));
+  ASSERT_EQ(peer_map.size(), static_cast<size_t>(kDoubleSupportDim)) << map_text;
   for (int i = 0; i < kDoubleSupportDim; ++i) EXPECT_NEAR(peer_map[i], ret.state[i], 1e-6) << "entry " << i;
   EXPECT_NEAR(json_number(map_out, "time"), ret.return_time, 1e-6);
   double d_step = 0.0, d_map = 0.0;

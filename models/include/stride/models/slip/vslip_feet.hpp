@@ -326,13 +326,4 @@ SwingStepResponse vslip_feet_step_response(const VslipFeetParams& params, const 
                                            double edge_steps = 3.5, double tolerance = 1e-4,
                                            const hybrid::SimulatorOptions& simulator = swing_step_simulator_options());
 
-/// The input file of the Python peer bench/peers/vslip_feet_peer.py (JSON): the parameters, the
-/// reference gait's Fourier series (height and speed), step length and T_swing, and the start
-/// states of its two modes: `state` (single support just after a lift-off, 9 entries, for
-/// --mode step) and `section_state` (double support just before a lift-off, 6 entries, for
-/// --mode poincare). Numbers are written with 17 significant digits.
-/// \throws std::invalid_argument if a state has the wrong size.
-std::string vslip_feet_peer_json(const VslipFeetParams& params, const ReferenceGait& gait,
-                                 const Eigen::VectorXd& state, const Eigen::VectorXd& section_state);
-
 }  // namespace stride::models::slip
