@@ -46,12 +46,7 @@ nlohmann::json figure_data(const studies::HzdStudyOptions& o, const studies::Hzd
 
 StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOptions& o,
                              const studies::HzdStudyResult& r) {
-  StudyOutput out;
-  out.claims = r.claims;
-  out.figure_script = "plot_hzd.py";
-  out.figure_base = ctx.run.scenario.name + "_hzd";
-  out.figure_data = figure_data(o, r);
-  const std::string figure_note = render_study_figure(ctx, out);
+  StudyOutput out = study_output_with_figure(ctx, r.claims, "_hzd", "plot_hzd.py", figure_data(o, r));
   const auto& cf = r.adaptive;
   const auto& trap = r.trapezoidal;
   const auto& wm = o.model;
@@ -112,7 +107,7 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   for (const auto& [name, n] : outcomes) md << " " << name << " × " << n << ";";
   md << " data `" << out.figure_base << ".json`\n";
   md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "\n\n";
-  md << figure_markdown(out, figure_note, "HZD of the " + o.robot + " test gait: V0 and L1 along the step, basin along L1⁻");
+  md << figure_markdown(out, "HZD of the " + o.robot + " test gait: V0 and L1 along the step, basin along L1⁻");
   out.markdown = md.str();
   out.summary = "δ0² " + format_rounded(cf.closed_form.multiplier, 8) + " vs " +
                 format_optional(r.full_multiplier, 8) + ", s_B " + format_optional(cf.basin_rel, 4) + " vs " +

@@ -13,8 +13,6 @@ using studies::format_optional;
 using studies::format_rounded;
 using studies::one_line;
 
-std::string complex_list(const Eigen::VectorXcd& v) { return studies::complex_list(v, 0, 1e-12); }
-
 nlohmann::json figure_data(const studies::SwingStudyResult& r) {
   const auto& f = r.figure;
   nlohmann::json j;
@@ -85,12 +83,7 @@ void terrain_table(std::ostringstream& md, const studies::VisserOptions& o, cons
 
 StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOptions& o,
                                const studies::SwingStudyResult& r) {
-  StudyOutput out;
-  out.claims = r.claims;
-  out.figure_script = "plot_visser.py";
-  out.figure_base = ctx.run.scenario.name + "_visser";
-  out.figure_data = figure_data(r);
-  const std::string figure_note = render_study_figure(ctx, out);
+  StudyOutput out = study_output_with_figure(ctx, r.claims, "_visser", "plot_visser.py", figure_data(r));
   const bool feet = r.key == "feet";
   const bool figure_ok = r.figure_run.status.reason == hybrid::StopReason::kEndTime;
   const std::string orbit_speed =
@@ -141,7 +134,8 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
      << "-step walk on it — over T_swing:\n\n";
   sweep_table(md, r.swing_time_sweep, "T_swing [s]");
   md << "and over the swing leg's velocity just after lift-off (factor on the printed map's q̇3; 1 is the printed "
-        "map, the energy changed by the replacement booked as lift-off energy in the audit):\n\n";
+        "map; a factor other than 1 changes the kinetic energy at every lift-off, booked as lift-off energy E_lo "
+        "in the audit but not counted by eq. (20)'s port-work CoT, so part of the speed gain is that energy):\n\n";
   sweep_table(md, r.swing_velocity_sweep, "factor on q̇3");
   md << "The literal touchdown rule of footnote 3 (touchdown as the swing foot emerges from the floor): "
      << (r.literal_touchdown_outcome.empty() ? std::string("not computed") : r.literal_touchdown_outcome)
@@ -152,9 +146,9 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
   md << "Closed-loop periodic orbit (lift-off section, chart (q2, p1, p2, c_r, c_f)):\n\n";
   if (r.orbit.converged) {
     md << "| method | multipliers | max \\|λ\\| |\n|---|---|---|\n";
-    md << "| variational equations + saltation matrices | " << complex_list(r.orbit.floquet.multipliers) << " | "
+    md << "| variational equations + saltation matrices | " << multipliers_list(r.orbit.floquet.multipliers) << " | "
        << format_optional(r.radius_variational, 6) << " |\n";
-    md << "| central finite differences of P | " << complex_list(r.fd_multipliers) << " | "
+    md << "| central finite differences of P | " << multipliers_list(r.fd_multipliers) << " | "
        << format_optional(r.radius_fd, 6) << " |\n\n";
     md << "- period " << format_rounded(r.orbit.period, 8) << " s, speed " << orbit_speed
        << " m/s, hip at lift-off (" << format_rounded(r.orbit.state[0], 6) << ", "
@@ -177,7 +171,7 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
        << format_rounded(r.basin->fraction(SampleClass::kNotConverged), 4) << ". Data `" << out.figure_base
        << ".json`.\n\n";
   }
-  md << figure_markdown(out, figure_note,
+  md << figure_markdown(out,
                         "Visser, " + r.title + ": error functions (Fig. " + (feet ? "7" : "10") +
                             "), hip path (Fig. 11), stiffness (Fig. 12), energy balance (Figs. 13-14), basin slice");
   out.markdown = md.str();

@@ -15,8 +15,6 @@ using studies::format_optional;
 using studies::format_rounded;
 using studies::one_line;
 
-std::string complex_list(const Eigen::VectorXcd& v) { return studies::complex_list(v, 0, 1e-12); }
-
 nlohmann::json figure_data(const studies::VslipStudyInput& in, const studies::VslipStudyResult& r) {
   nlohmann::json j;
   const auto& samples = r.perturbed.samples;
@@ -79,7 +77,7 @@ void family_table(std::ostringstream& md, const studies::VslipStudyInput& in, co
       md << "failed: " << one_line(row.stability.message) << " | — | — | — | — |\n";
       return;
     }
-    md << complex_list(row.stability.nontrivial_variational) << " | "
+    md << multipliers_list(row.stability.nontrivial_variational) << " | "
        << format_rounded(row.stability.nontrivial_radius_variational, 7) << " | "
        << format_rounded(row.stability.nontrivial_radius_fd, 7) << " | "
        << format_rounded(row.stability.energy_multiplier_variational, 8) << " | "
@@ -166,12 +164,7 @@ void basin_table(std::ostringstream& md, const studies::VisserOptions& o, const 
 
 StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStudyInput& in,
                                const studies::VisserOptions& o, const studies::VslipStudyResult& r) {
-  StudyOutput out;
-  out.claims = r.claims;
-  out.figure_script = "plot_visser.py";
-  out.figure_base = ctx.run.scenario.name + "_visser";
-  out.figure_data = figure_data(in, r);
-  const std::string figure_note = render_study_figure(ctx, out);
+  StudyOutput out = study_output_with_figure(ctx, r.claims, "_visser", "plot_visser.py", figure_data(in, r));
   const slip::SlipParams& p = in.params;
   const auto& gait = in.gait;
   const auto& st = r.gait_stability;
@@ -223,9 +216,9 @@ StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStud
         "shifted by −D at lift-off):\n\n";
   if (r.orbit.orbit.converged) {
     md << "| method | multipliers | max \\|λ\\| |\n|---|---|---|\n";
-    md << "| variational equations + saltation matrices | " << complex_list(r.orbit.multipliers_variational) << " | "
+    md << "| variational equations + saltation matrices | " << multipliers_list(r.orbit.multipliers_variational) << " | "
        << format_rounded(r.orbit.radius_variational, 6) << " |\n";
-    md << "| central finite differences of P | " << complex_list(r.orbit.multipliers_fd) << " | "
+    md << "| central finite differences of P | " << multipliers_list(r.orbit.multipliers_fd) << " | "
        << (r.orbit.multipliers_fd.size() > 0 ? format_rounded(r.orbit.radius_fd, 6) : "—") << " |\n\n";
     md << "- period " << format_rounded(r.orbit.step_time, 8) << " s, speed " << format_rounded(r.orbit.speed, 8)
        << " m/s, " << r.orbit.orbit.map_evaluations << " map evaluations; verdict: "
@@ -242,7 +235,7 @@ StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStud
      << out.figure_base << ".json`.\n\n";
   md << "The V-SLIP with feet (Sec. IV) and with knees (Sec. V) have sections of their own (scenarios "
         "`visser_feet.toml`, `visser_knees.toml`).\n\n";
-  md << figure_markdown(out, figure_note,
+  md << figure_markdown(out,
                         "Visser: error functions h1, h2 (Fig. 4), hip path (Fig. 11), stiffness (Fig. 12), energy "
                         "balance (Figs. 13-14), passive gait family, basin slices");
   out.markdown = md.str();

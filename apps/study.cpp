@@ -86,9 +86,20 @@ std::string render_study_figure(const StudyContext& context, const StudyOutput& 
   return run_python_script(context.python, context.scripts_dir / out.figure_script, {json.string(), png.string()});
 }
 
-std::string figure_markdown(const StudyOutput& out, const std::string& note, const std::string& caption) {
-  if (!note.empty()) return "Figure skipped: " + note + "\n\n";
+std::string figure_markdown(const StudyOutput& out, const std::string& caption) {
+  if (!out.figure_note.empty()) return "Figure skipped: " + out.figure_note + "\n\n";
   return "![" + caption + "](" + out.figure_base + ".png)\n\n";
+}
+
+StudyOutput study_output_with_figure(const StudyContext& ctx, std::vector<ClaimResult> claims,
+                                     const std::string& suffix, std::string script, nlohmann::json data) {
+  StudyOutput out;
+  out.claims = std::move(claims);
+  out.figure_script = std::move(script);
+  out.figure_base = ctx.run.scenario.name + suffix;
+  out.figure_data = std::move(data);
+  out.figure_note = render_study_figure(ctx, out);
+  return out;
 }
 
 StudyOutput run_study(const StudyContext& context) {

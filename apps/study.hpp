@@ -19,6 +19,7 @@
 #include "run.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/solver.hpp"
+#include "stride/studies/text.hpp"
 #include "stride/studies/visser_study.hpp"
 
 namespace stride::cli {
@@ -32,6 +33,7 @@ struct StudyOutput {
   nlohmann::json figure_data;       ///< written to <figure_base>.json
   std::string figure_base;          ///< file name stem of the figure's data and PNG
   std::string figure_script;        ///< scripts/<figure_script> <base>.json <base>.png
+  std::string figure_note;          ///< "" when the figure was rendered, else why not
 };
 
 /// Where a study may write its files.
@@ -68,7 +70,11 @@ std::string known_studies();
 /// figure was skipped.
 std::string render_study_figure(const StudyContext& context, const StudyOutput& out);
 /// The Markdown image line of the figure, or "Figure skipped: <note>".
-std::string figure_markdown(const StudyOutput& out, const std::string& note, const std::string& caption);
+std::string figure_markdown(const StudyOutput& out, const std::string& caption);
+/// A study's output with its claims and its figure (data written, script run): the common start
+/// of every renderer. The figure's files are <scenario name><suffix>.json / .png.
+StudyOutput study_output_with_figure(const StudyContext& ctx, std::vector<ClaimResult> claims,
+                                     const std::string& suffix, std::string script, nlohmann::json data);
 
 /// JSON helpers of the figure data: non-finite numbers and empty optionals become null.
 nlohmann::json json_number(double value);
@@ -77,6 +83,8 @@ nlohmann::json json_vector(const hybrid::Vector& values);
 nlohmann::json json_vector(const std::vector<double>& values);
 /// A basin slice as {height_star, speed_star, height[], speed[], outcome[]}.
 nlohmann::json slice_json(const studies::Slice& slice);
+/// Floquet multipliers as "a, b±ci, ..." (imaginary parts above 1e-12 shown).
+inline std::string multipliers_list(const Eigen::VectorXcd& v) { return studies::complex_list(v, 0, 1e-12); }
 /// "orbit: rtol 1e-11, atol 1e-12 (study option); basin: ..." of a study's solver uses.
 std::string solver_uses_text(const std::vector<studies::SolverUse>& uses);
 

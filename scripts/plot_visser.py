@@ -19,7 +19,9 @@ Called by `stride report` (the "visser" study, studies/visser_study.hpp) after i
 For the swing-leg models (JSON "kind": "swing", the V-SLIP with feet or with knees) six panels:
 the error functions h1..h4 (Figs. 7, 10; h3, h4 are zero in double support), on a log scale too,
 the hip trajectory, the stiffness, the energy balance (stored energy change against port work −
-foot energy lost at touchdown + energy given at lift-off) and the basin slice at lift-off.
+foot energy lost at touchdown + energy given at lift-off) and the basin slice at lift-off; with
+the sweeps of the data (issue 9) a third row: speed and cost of transport against T_swing and
+against the swing leg's velocity just after lift-off.
 
 Needs Debian's python3-numpy and python3-matplotlib (Agg backend). Exit codes: 0 figure
 written, 3 numpy/matplotlib missing, 1 bad input.
@@ -128,7 +130,8 @@ def plot_swing(data, out, plt, np):
     except (ValueError, KeyError) as e:
         print(f"plot_visser.py: bad swing-model data: {e}", file=sys.stderr)
         return 1
-    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+    sweeps = [k for k in ("sweep_swing_time", "sweep_liftoff_velocity") if data.get(k)]
+    fig, axes = plt.subplots(3 if sweeps else 2, 3, figsize=(15, 12 if sweeps else 8))
     run_panels(axes, np, run, {"errors": f"{data['title']}: error functions", "q1": "q1 [m] (absolute)",
                                "k1": "k1 (stance / rear)", "k2": "k2 (front, double support)",
                                "stiffness": "leg stiffness (Fig. 12)", "work": "∫⟨u|y⟩dt − E_td + E_lo"})
@@ -138,7 +141,33 @@ def plot_swing(data, out, plt, np):
         axes[1][2].set_ylabel("hip height q2 at lift-off [m]")
     else:
         axes[1][2].set_axis_off()
+    if sweeps:
+        sweep_panels(axes[2], np, data)
     return save(fig, out)
+
+
+def sweep_panels(axes, np, data):
+    """Speed and cost of transport against T_swing and against the lift-off swing velocity."""
+    labels = {"sweep_swing_time": "T_swing [s]", "sweep_liftoff_velocity": "q̇3 just after lift-off [rad/s]"}
+    for ax, key in zip(axes[:2], ("sweep_swing_time", "sweep_liftoff_velocity")):
+        rows = data.get(key) or []
+        if not rows:
+            ax.set_axis_off()
+            continue
+        x = np.array([r["setting"] if key == "sweep_swing_time" else (r["swing_velocity"] if r["swing_velocity"]
+                      is not None else np.nan) for r in rows], dtype=float)
+        speed = np.array([np.nan if r["speed"] is None else r["speed"] for r in rows], dtype=float)
+        cot = np.array([np.nan if r["cot"] is None else r["cot"] for r in rows], dtype=float)
+        order = np.argsort(x)
+        ax.plot(x[order], speed[order], "o-", color="tab:blue", label="speed")
+        ax.set_xlabel(labels[key])
+        ax.set_ylabel("average speed [m/s]", color="tab:blue")
+        twin = ax.twinx()
+        twin.plot(x[order], cot[order], "s--", color="tab:red", label="CoT eq. (20)")
+        twin.set_ylabel("cost of transport", color="tab:red")
+        ax.set_title("sweep over " + labels[key].split(" [")[0])
+        ax.grid(True, alpha=0.3)
+    axes[2].set_axis_off()
 
 
 def main(argv):

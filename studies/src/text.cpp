@@ -1,21 +1,15 @@
 #include "stride/studies/text.hpp"
 
+#include "stride/models/parameters.hpp"
+
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <complex>
 #include <cstdio>
 
 namespace stride::studies {
 
-std::string format_number(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  std::array<char, 64> buffer{};
-  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  if (ec != std::errc()) return "nan";  // cannot happen with 64 characters
-  return std::string(buffer.data(), end);
-}
+std::string format_number(double value) { return models::format_parameter_value(value); }
 
 std::string format_rounded(double value, int digits) {
   if (!std::isfinite(value)) return format_number(value);
