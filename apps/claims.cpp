@@ -85,7 +85,7 @@ ClaimDefinition impact_time_claim(int k) {
         "analytic t_k = t1 + (2 v1/g) Σ_{j=1}^{k-1} e^j, t1 = (v0 + v1)/g, v1 = √(v0² + 2 g h0); Stride = "
         "time of 'impact' event number " +
         std::to_string(k) + " located by the root finder; relative tolerance 1e-8 fixed in code";
-    const std::vector<double> times = event_times(run, "impact");
+    const std::vector<double> times = event_times(run, models::kBallImpactGuard);
     if (static_cast<int>(times.size()) < k) {
       r.verdict = Verdict::kNotComputed;
       r.note = "the run had only " + std::to_string(times.size()) + " impacts (" + status_text(run) + "); " +
@@ -111,7 +111,7 @@ ClaimDefinition zeno_time_claim() {
   c.evaluate = [](const RunRecord& run, ClaimResult& r) {
     const auto params = models::bouncing_ball_params(run.scenario.parameters);
     r.paper = models::bouncing_ball_zeno_time(params);
-    const std::vector<double> times = event_times(run, "impact");
+    const std::vector<double> times = event_times(run, models::kBallImpactGuard);
     if (!times.empty()) r.stride = times.back();
     const bool zeno = run.result.status.reason == hybrid::StopReason::kZeno;
     r.note = "analytic t∞ = t1 + (2 v1/g) e/(1 − e); Stride = time of the last impact (" +

@@ -25,7 +25,7 @@ int main() {
 
   const stride::models::RimlessWheelParams wheel;
   stride::studies::StabilityOptions so;
-  so.poincare.simulator.rtol = 1e-11;
+  so.poincare.simulator.rtol = 1e-12;  // Newton stops at 1e-10: the map must be far more accurate
   so.poincare.simulator.atol = 1e-12;
   so.poincare.failure_guards = {"roll_back"};
   const auto st = stride::studies::analyse_stability(

@@ -24,7 +24,7 @@ hybrid::HybridSystem make_bouncing_ball(const BouncingBallParams& params) {
   const double g = params.gravity;
   const double e = params.restitution;
   hybrid::Mode flight;
-  flight.name = "flight";
+  flight.name = kBallFlightMode;
   flight.dimension = 2;
   flight.flow.rhs = [g](double, hybrid::VecRef x, hybrid::VecOut dx) {
     dx[0] = x[1];
@@ -32,7 +32,7 @@ hybrid::HybridSystem make_bouncing_ball(const BouncingBallParams& params) {
   };
   flight.flow.jacobian = [](double, hybrid::VecRef, hybrid::MatOut jac) { jac(0, 1) = 1.0; };
   hybrid::Guard impact;
-  impact.name = "impact";
+  impact.name = kBallImpactGuard;
   impact.function = [](double, hybrid::VecRef x) { return x[0]; };
   impact.direction = hybrid::Crossing::kFalling;
   impact.reset = [e](double, hybrid::VecRef x) {

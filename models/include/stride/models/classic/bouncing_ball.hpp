@@ -20,6 +20,10 @@ struct BouncingBallParams {
 /// The fields of BouncingBallParams: gravity (> 0), restitution ([0, 1]), height (>= 0), velocity.
 const ParameterSchema<BouncingBallParams>& bouncing_ball_schema();
 
+/// The ball's mode and its guard.
+inline constexpr const char* kBallFlightMode = "flight";
+inline constexpr const char* kBallImpactGuard = "impact";
+
 /// One mode "flight", state (height, velocity), ẋ = (v, −g); guard "impact": height falling
 /// through 0, reset v⁺ = −e v⁻ (height kept). Analytic gradient and reset Jacobian given.
 hybrid::HybridSystem make_bouncing_ball(const BouncingBallParams& params);
