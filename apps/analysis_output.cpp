@@ -1,7 +1,5 @@
 #include "analysis_output.hpp"
 
-#include "analysis_commands.hpp"
-
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include "analysis_commands.hpp"
 #include "error.hpp"
 #include "json.hpp"
 #include "mpi_basin.hpp"

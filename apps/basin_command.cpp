@@ -1,6 +1,3 @@
-#include "analysis_commands.hpp"
-#include "analysis_output.hpp"
-
 #include <unistd.h>
 
 #include <cerrno>
@@ -14,6 +11,8 @@
 #include <optional>
 #include <sstream>
 
+#include "analysis_commands.hpp"
+#include "analysis_output.hpp"
 #include "error.hpp"
 #include "json.hpp"
 #include "mpi_basin.hpp"

@@ -265,7 +265,8 @@ ClaimDefinition rimless_basin_lo_claim() {
   c.unit = "rad/s";
   c.tolerance = 0.0;  // replaced by the rule below
   c.tolerance_rule = [](const Scenario& s) {
-    return basin_line_step(s) / models::rimless_wheel_basin_lower_speed(models::rimless_wheel_params(s.parameters));
+    return basin_line_step(s) /
+           models::rimless_wheel_basin_lower_speed(models::rimless_wheel_params(s.parameters));
   };
   c.reference = [](const Scenario& s) {
     return models::rimless_wheel_basin_lower_speed(models::rimless_wheel_params(s.parameters));

@@ -4,13 +4,12 @@
 /// streaming front end to nlohmann::json (pretty-printed, deterministic: keys come out in the
 /// order they are written).
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "stride/hybrid/types.hpp"
 

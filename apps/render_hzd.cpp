@@ -3,8 +3,8 @@
 #include <map>
 #include <sstream>
 
-#include "study.hpp"
 #include "stride/studies/text.hpp"
+#include "study.hpp"
 
 namespace stride::cli {
 namespace {
@@ -23,8 +23,8 @@ std::string violations_text(const std::optional<std::vector<models::multibody::C
   }
   std::string text;
   for (const auto& [name, cf] : first)
-    text += (text.empty() ? "" : ", ") + name + " (" + std::to_string(cf.first) + " samples, first at t = " +
-            format_rounded(cf.second, 4) + " s)";
+    text += (text.empty() ? "" : ", ") + name + " (" + std::to_string(cf.first) +
+            " samples, first at t = " + format_rounded(cf.second, 4) + " s)";
   return text;
 }
 
@@ -38,7 +38,8 @@ nlohmann::json figure_data(const studies::HzdStudyOptions& o, const studies::Hzd
   j["l1_max"] = json_number(r.adaptive.closed_form.l1_max);
   j["l1_min"] = json_number(r.adaptive.l1_min);
   j["basin"] = nlohmann::json::array();
-  for (const auto& s : r.basin) j["basin"].push_back({{"l1", s.l1}, {"outcome", s.label()}, {"steps", s.steps}});
+  for (const auto& s : r.basin)
+    j["basin"].push_back({{"l1", s.l1}, {"outcome", s.label()}, {"steps", s.steps}});
   return j;
 }
 
@@ -53,7 +54,8 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   const auto& walker = *wm.walker;
   const std::string gains = "PD gains K_P = " + format_rounded(o.omega * o.omega, 4) +
                             " I, K_D = " + format_rounded(2 * o.zeta * o.omega, 4) + " I";
-  const std::string transverse = r.orbit.converged ? studies::complex_list(r.orbit.floquet.multipliers, 1) : "";
+  const std::string transverse =
+      r.orbit.converged ? studies::complex_list(r.orbit.floquet.multipliers, 1) : "";
 
   std::ostringstream md;
   md << "#### HZD cross-check: " << o.robot << " test gait\n\n";
@@ -61,9 +63,9 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
      << "β = " << format_rounded(wm.design.spec.half_step_angle, 4)
      << " rad, κ = " << format_rounded(wm.design.spec.knee_flexion, 4) << " rad, swing-knee bump "
      << format_rounded(wm.design.spec.swing_knee_bump, 4) << " rad, trunk lean solved to "
-     << format_rounded(wm.design.spec.trunk_lean, 8) << " rad for " << format_rounded(wm.robot.target_speed, 4)
-     << " m/s (" << wm.design.iterations << " TOMS 748 evaluations). " << gains
-     << ". θ⁺ = " << format_rounded(walker.gait().theta_plus, 8)
+     << format_rounded(wm.design.spec.trunk_lean, 8) << " rad for "
+     << format_rounded(wm.robot.target_speed, 4) << " m/s (" << wm.design.iterations
+     << " TOMS 748 evaluations). " << gains << ". θ⁺ = " << format_rounded(walker.gait().theta_plus, 8)
      << " rad, θ⁻ = " << format_rounded(walker.gait().theta_minus, 8) << " rad, step length "
      << format_rounded(cf.step_length, 6) << " m, step time " << format_rounded(cf.step_time, 6) << " s.\n\n";
   md << "| quantity | closed form, trapezoidal n_θ = 401 | closed form, adaptive | full model (Stride) "
@@ -80,24 +82,28 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   md << "| L1^max (eq. 63) | " << format_rounded(trap.closed_form.l1_max, 8) << " | "
      << format_rounded(cf.closed_form.l1_max, 8) << " | " << format_optional(r.basin_hi, 6)
      << " (last converged grid point) |\n";
-  md << "| L1^min (eqs. 64-65) | " << format_optional(trap.l1_min, 8) << " | " << format_optional(cf.l1_min, 8)
-     << " | " << format_optional(r.basin_lo, 6) << " (first converged grid point) |\n";
+  md << "| L1^min (eqs. 64-65) | " << format_optional(trap.l1_min, 8) << " | "
+     << format_optional(cf.l1_min, 8) << " | " << format_optional(r.basin_lo, 6)
+     << " (first converged grid point) |\n";
   md << "| s_B (eq. 62) | " << format_optional(trap.basin_rel, 6) << " | " << format_optional(cf.basin_rel, 6)
      << " | " << format_optional(r.basin_rel, 6) << " |\n";
   md << "| speed [m/s] | " << format_rounded(trap.speed, 8) << " | " << format_rounded(cf.speed, 8) << " | "
-     << (r.orbit.converged ? format_rounded(cf.step_length / r.orbit.period, 8) : std::string("—")) << " |\n\n";
-  md << "- full-model orbit: " << (r.orbit.converged ? "converged" : "not converged") << " — " << r.orbit.reason
-     << "; period " << format_rounded(r.orbit.period, 10) << " s; " << r.orbit.map_evaluations
-     << " map evaluations\n";
+     << (r.orbit.converged ? format_rounded(cf.step_length / r.orbit.period, 8) : std::string("—"))
+     << " |\n\n";
+  md << "- full-model orbit: " << (r.orbit.converged ? "converged" : "not converged") << " — "
+     << r.orbit.reason << "; period " << format_rounded(r.orbit.period, 10) << " s; "
+     << r.orbit.map_evaluations << " map evaluations\n";
   md << "- transverse multipliers (variational): " << transverse << "\n";
-  md << "- against the PD gains (same gait, K_P = ω² I, K_D = 2ζω I, ζ = " << format_rounded(o.zeta, 3) << "): ";
+  md << "- against the PD gains (same gait, K_P = ω² I, K_D = 2ζω I, ζ = " << format_rounded(o.zeta, 3)
+     << "): ";
   for (const auto& g : r.gains)
     md << "ω = " << format_rounded(g.omega, 3) << " rad/s: dominant " << format_optional(g.dominant, 10)
        << ", largest transverse |λ| " << format_rounded(g.transverse, 4) << "; ";
   md << "the dominant multiplier is δ0² whatever the gains (the zero dynamics do not depend on them), the "
         "transverse ones shrink as the gains grow\n";
   if (r.fd_eigenvalues.size() > 1)
-    md << "- transverse multipliers (finite differences): " << studies::complex_list(r.fd_eigenvalues, 1) << "\n";
+    md << "- transverse multipliers (finite differences): " << studies::complex_list(r.fd_eigenvalues, 1)
+       << "\n";
   md << "- contact and posture checks (Bauer2016 eqs. (21)-(24)) along one period of the orbit: "
      << violations_text(r.orbit_violations, "not computed (no orbit)") << "\n";
   md << "- the same along this scenario's run: " << violations_text(r.run_violations, "not run") << "\n";
@@ -107,7 +113,8 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   for (const auto& [name, n] : outcomes) md << " " << name << " × " << n << ";";
   md << " data `" << out.figure_base << ".json`\n";
   md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "\n\n";
-  md << figure_markdown(out, "HZD of the " + o.robot + " test gait: V0 and L1 along the step, basin along L1⁻");
+  md << figure_markdown(out,
+                        "HZD of the " + o.robot + " test gait: V0 and L1 along the step, basin along L1⁻");
   out.markdown = md.str();
   out.summary = "δ0² " + format_rounded(cf.closed_form.multiplier, 8) + " vs " +
                 format_optional(r.full_multiplier, 8) + ", s_B " + format_optional(cf.basin_rel, 4) + " vs " +

@@ -2,8 +2,8 @@
 // data and the figure (scripts/plot_visser.py). No physics here.
 #include <sstream>
 
-#include "study.hpp"
 #include "stride/studies/text.hpp"
+#include "study.hpp"
 
 namespace stride::cli {
 namespace {
@@ -48,8 +48,10 @@ std::string walk_cell(const slip::WalkResult& w, double slip::WalkResult::*field
   return w.ok ? format_rounded(w.*field, digits) : "failed: " + one_line(w.message);
 }
 
-void sweep_table(std::ostringstream& md, const std::vector<studies::SweepRow>& rows, const std::string& setting) {
-  md << "| " << setting << " | q̇3 after lift-off [rad/s] | start | speed [m/s] | CoT eq. (20) | max \\|λ\\| |\n"
+void sweep_table(std::ostringstream& md, const std::vector<studies::SweepRow>& rows,
+                 const std::string& setting) {
+  md << "| " << setting
+     << " | q̇3 after lift-off [rad/s] | start | speed [m/s] | CoT eq. (20) | max \\|λ\\| |\n"
      << "|---|---|---|---|---|---|\n";
   for (const auto& row : rows)
     md << "| " << format_rounded(row.setting, 4) << " | " << format_rounded(row.swing_velocity, 4) << " | "
@@ -60,21 +62,25 @@ void sweep_table(std::ostringstream& md, const std::vector<studies::SweepRow>& r
   md << "\n";
 }
 
-void terrain_table(std::ostringstream& md, const studies::VisserOptions& o, const studies::SwingStudyResult& r) {
+void terrain_table(std::ostringstream& md, const studies::VisserOptions& o,
+                   const studies::SwingStudyResult& r) {
   md << "Rough terrain: a single step in the ground 3.5 step lengths ahead of the stance foot (between two "
         "footholds), "
      << o.terrain_steps
-     << " steps from the reference's lift-off (absolute coordinates on the uneven ground: no lift-off shift), "
+     << " steps from the reference's lift-off (absolute coordinates on the uneven ground: no lift-off "
+        "shift), "
         "compared lift-off by lift-off with the same walk on flat ground; the deviation is max(|Δq1|, "
         "|Δ(q2 − z(c_r))|, |Δq̇1|, |Δq̇2|, |Δc_r|, |Δc_f|) of the double-support state at lift-off (horizontal "
         "coordinates modulo the step length), and the gait has recovered when it falls below "
      << format_rounded(o.swing_terrain_tolerance, 3) << " again:\n\n";
-  md << "| step height [cm] | survived? | disturbed step | steps to recover | max deviation [m, m/s] | failure "
+  md << "| step height [cm] | survived? | disturbed step | steps to recover | max deviation [m, m/s] | "
+        "failure "
         "|\n|---|---|---|---|---|---|\n";
   for (const auto& tr : r.terrain)
     md << "| " << format_rounded(100 * tr.height, 3) << " | " << (tr.survived ? "yes" : "**no**") << " | "
-       << tr.disturbed_step << " | " << (tr.steps_to_recover >= 0 ? std::to_string(tr.steps_to_recover) : "never")
-       << " | " << format_rounded(tr.max_deviation, 4) << " | "
+       << tr.disturbed_step << " | "
+       << (tr.steps_to_recover >= 0 ? std::to_string(tr.steps_to_recover) : "never") << " | "
+       << format_rounded(tr.max_deviation, 4) << " | "
        << (tr.survived ? std::string("—") : one_line(tr.failure)) << " |\n";
   md << "\n";
 }
@@ -99,7 +105,8 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
      << format_rounded(r.single_support_time, 6)
      << " s (the passive gait's single-support time), the horizontal coordinates shifted by −D = "
      << format_rounded(-r.step_length, 6)
-     << " m at every lift-off (exact: the reference is periodic), total mass m_h + 2 m_f in eq. (20) (with m_h + "
+     << " m at every lift-off (exact: the reference is periodic), total mass m_h + 2 m_f in eq. (20) (with "
+        "m_h + "
         "m_f, the paper's wording: C = "
      << format_rounded(r.cot_one_foot, 4) << "). Integrator settings: " << solver_uses_text(r.solver_uses)
      << ".\n\n";
@@ -108,17 +115,19 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
   md << "| average speed [m/s] (" << o.cot_steps << " steps) | "
      << walk_cell(r.on_orbit, &slip::WalkResult::average_speed, 6) << " | "
      << walk_cell(r.from_reference, &slip::WalkResult::average_speed, 6) << " | — |\n";
-  md << "| cost of transport eq. (20) | " << walk_cell(r.on_orbit, &slip::WalkResult::cost_of_transport, 5) << " | "
-     << walk_cell(r.from_reference, &slip::WalkResult::cost_of_transport, 5) << " | — |\n";
-  md << "| foot energy lost at touchdowns [J] | " << walk_cell(r.on_orbit, &slip::WalkResult::touchdown_loss, 5)
-     << " | " << walk_cell(r.from_reference, &slip::WalkResult::touchdown_loss, 5) << " | — |\n";
+  md << "| cost of transport eq. (20) | " << walk_cell(r.on_orbit, &slip::WalkResult::cost_of_transport, 5)
+     << " | " << walk_cell(r.from_reference, &slip::WalkResult::cost_of_transport, 5) << " | — |\n";
+  md << "| foot energy lost at touchdowns [J] | "
+     << walk_cell(r.on_orbit, &slip::WalkResult::touchdown_loss, 5) << " | "
+     << walk_cell(r.from_reference, &slip::WalkResult::touchdown_loss, 5) << " | — |\n";
   md << "| energy audit residual (relative to the energy exchanged) | "
      << walk_cell(r.on_orbit, &slip::WalkResult::audit_residual, 3) << " | "
      << walk_cell(r.from_reference, &slip::WalkResult::audit_residual, 3) << " | "
      << format_optional(r.scenario_audit, 3)
      << (figure_ok ? "" : " (run stopped: " + one_line(r.figure_run.status.message) + ")") << " |\n\n";
   const bool audit_ok = r.on_orbit.ok && r.on_orbit.audit_residual <= 1e-6 && r.from_reference.ok &&
-                        r.from_reference.audit_residual <= 1e-6 && r.scenario_audit && *r.scenario_audit <= 1e-6;
+                        r.from_reference.audit_residual <= 1e-6 && r.scenario_audit &&
+                        *r.scenario_audit <= 1e-6;
   md << "Energy audit: stored energy change = port work − foot energy lost at touchdown + energy given at "
         "lift-off (the flows are lossless); required to close to 1e-6: "
      << (audit_ok ? "**yes**" : "**no**") << ".\n\n";
@@ -127,15 +136,19 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
      << " steers h1 and the swing leg only): over the second half of this scenario's run max |h2| = "
      << format_rounded(r.max_h2_late, 4)
      << " m/s, i.e. the hip slows well below the reference while the swing leg is brought forward — the lag "
-        "behind the V-SLIP that Sec. VI describes, and the reason the step takes longer than the reference's.\n\n";
+        "behind the V-SLIP that Sec. VI describes, and the reason the step takes longer than the "
+        "reference's.\n\n";
   md << "What sets the speed (issue 9): the printed lift-off map leaves the swing leg turning at q̇3 = "
      << format_rounded(r.liftoff_swing_velocity, 4)
      << " rad/s on the orbit. Sweeps, each row a new closed-loop orbit and a " << o.cot_steps
      << "-step walk on it — over T_swing:\n\n";
   sweep_table(md, r.swing_time_sweep, "T_swing [s]");
-  md << "and over the swing leg's velocity just after lift-off (factor on the printed map's q̇3; 1 is the printed "
-        "map; a factor other than 1 changes the kinetic energy at every lift-off, booked as lift-off energy E_lo "
-        "in the audit but not counted by eq. (20)'s port-work CoT, so part of the speed gain is that energy):\n\n";
+  md << "and over the swing leg's velocity just after lift-off (factor on the printed map's q̇3; 1 is the "
+        "printed "
+        "map; a factor other than 1 changes the kinetic energy at every lift-off, booked as lift-off energy "
+        "E_lo "
+        "in the audit but not counted by eq. (20)'s port-work CoT, so part of the speed gain is that "
+        "energy):\n\n";
   sweep_table(md, r.swing_velocity_sweep, "factor on q̇3");
   md << "The literal touchdown rule of footnote 3 (touchdown as the swing foot emerges from the floor): "
      << (r.literal_touchdown_outcome.empty() ? std::string("not computed") : r.literal_touchdown_outcome)
@@ -146,24 +159,26 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
   md << "Closed-loop periodic orbit (lift-off section, chart (q2, p1, p2, c_r, c_f)):\n\n";
   if (r.orbit.converged) {
     md << "| method | multipliers | max \\|λ\\| |\n|---|---|---|\n";
-    md << "| variational equations + saltation matrices | " << multipliers_list(r.orbit.floquet.multipliers) << " | "
-       << format_optional(r.radius_variational, 6) << " |\n";
+    md << "| variational equations + saltation matrices | " << multipliers_list(r.orbit.floquet.multipliers)
+       << " | " << format_optional(r.radius_variational, 6) << " |\n";
     md << "| central finite differences of P | " << multipliers_list(r.fd_multipliers) << " | "
        << format_optional(r.radius_fd, 6) << " |\n\n";
     md << "- period " << format_rounded(r.orbit.period, 8) << " s, speed " << orbit_speed
        << " m/s, hip at lift-off (" << format_rounded(r.orbit.state[0], 6) << ", "
        << format_rounded(r.orbit.state[1], 6) << ") m, " << r.orbit.map_evaluations
        << " map evaluations; verdict: "
-       << (*r.radius_variational < 1.0 ? "**asymptotically stable** (all |λ| < 1, as " + r.proposition + " claims)"
-                                       : std::string("**not stable** (some |λ| ≥ 1)"))
+       << (*r.radius_variational < 1.0
+               ? "**asymptotically stable** (all |λ| < 1, as " + r.proposition + " claims)"
+               : std::string("**not stable** (some |λ| ≥ 1)"))
        << "\n\n";
   } else {
     md << "not found: " << one_line(r.orbit.reason) << "\n\n";
   }
   if (r.basin) {
     using analysis::SampleClass;
-    md << "Basin slice on the lift-off section (hip height × forward speed, " << r.basin->result.samples.size()
-       << " grid points, height ±" << format_rounded(o.swing_basin_height, 3) << " m and speed × ["
+    md << "Basin slice on the lift-off section (hip height × forward speed, "
+       << r.basin->result.samples.size() << " grid points, height ±"
+       << format_rounded(o.swing_basin_height, 3) << " m and speed × ["
        << format_rounded(o.swing_basin_speed_lo, 3) << ", " << format_rounded(o.swing_basin_speed_hi, 3)
        << "] around the orbit, at most " << o.swing_basin_steps << " returns): converged "
        << format_rounded(r.basin->fraction(SampleClass::kConverged), 4) << ", fell "
@@ -171,9 +186,9 @@ StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOpt
        << format_rounded(r.basin->fraction(SampleClass::kNotConverged), 4) << ". Data `" << out.figure_base
        << ".json`.\n\n";
   }
-  md << figure_markdown(out,
-                        "Visser, " + r.title + ": error functions (Fig. " + (feet ? "7" : "10") +
-                            "), hip path (Fig. 11), stiffness (Fig. 12), energy balance (Figs. 13-14), basin slice");
+  md << figure_markdown(
+      out, "Visser, " + r.title + ": error functions (Fig. " + (feet ? "7" : "10") +
+               "), hip path (Fig. 11), stiffness (Fig. 12), energy balance (Figs. 13-14), basin slice");
   out.markdown = md.str();
   out.summary = r.title + " " + format_rounded(r.on_orbit.average_speed, 5) + " m/s, CoT " +
                 format_rounded(r.on_orbit.cost_of_transport, 3) + ", max |λ| " +

@@ -4,8 +4,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "study.hpp"
 #include "stride/studies/text.hpp"
+#include "study.hpp"
 
 namespace stride::cli {
 namespace {
@@ -28,7 +28,8 @@ nlohmann::json figure_data(const studies::VslipStudyInput& in, const studies::Vs
     h1.push_back(s.control.h1);
     h2.push_back(s.control.h2);
     k1.push_back(s.control.stiffness[0]);
-    k2.push_back(slip::vslip_phase(s.mode) == slip::VslipPhase::kSingle ? std::nan("") : s.control.stiffness[1]);
+    k2.push_back(slip::vslip_phase(s.mode) == slip::VslipPhase::kSingle ? std::nan("")
+                                                                        : s.control.stiffness[1]);
     dh.push_back(s.energy - h0);
     wport.push_back(s.x[s.x.size() - 2]);
   }
@@ -59,10 +60,12 @@ nlohmann::json figure_data(const studies::VslipStudyInput& in, const studies::Vs
   return j;
 }
 
-void family_table(std::ostringstream& md, const studies::VslipStudyInput& in, const studies::VslipStudyResult& r) {
+void family_table(std::ostringstream& md, const studies::VslipStudyInput& in,
+                  const studies::VslipStudyResult& r) {
   md << "Passive gait family (Table I, symmetric gaits; multipliers on the touchdown section, one is the "
         "trivial energy multiplier 1):\n\n";
-  md << "| E [J] | speed [m/s] | step length [m] | step time [s] | nontrivial multipliers (variational) | max "
+  md << "| E [J] | speed [m/s] | step length [m] | step time [s] | nontrivial multipliers (variational) | "
+        "max "
         "\\|λ\\| variational | max \\|λ\\| finite diff. | energy multiplier | stable? |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   auto line = [&md](const studies::FamilyRow& row, const std::string& tag) {
@@ -99,7 +102,8 @@ void family_table(std::ostringstream& md, const studies::VslipStudyInput& in, co
   }
 }
 
-void audit_and_terrain(std::ostringstream& md, const studies::VisserOptions& o, const studies::VslipStudyResult& r) {
+void audit_and_terrain(std::ostringstream& md, const studies::VisserOptions& o,
+                       const studies::VslipStudyResult& r) {
   md << "Energy audit (port-Hamiltonian balance H(t) − H(0) = ∫⟨u|y⟩dt; the passive SLIP has no port):\n\n";
   md << "| run | steps | residual (relative) | within 1e-6? |\n|---|---|---|---|\n";
   auto audit_line = [&md](const std::string& name, const std::string& steps, std::optional<double> res) {
@@ -115,46 +119,51 @@ void audit_and_terrain(std::ostringstream& md, const studies::VisserOptions& o, 
   audit_line("this scenario's run (to t_end)", "—", r.scenario_audit);
   audit_line("V-SLIP from the reference's touchdown (speed, CoT)", std::to_string(r.nominal.steps),
              run_residual(r.nominal));
-  audit_line("V-SLIP, " + std::to_string(o.compare_harmonics) + "-harmonic reference", std::to_string(r.compare.steps),
-             run_residual(r.compare));
+  audit_line("V-SLIP, " + std::to_string(o.compare_harmonics) + "-harmonic reference",
+             std::to_string(r.compare.steps), run_residual(r.compare));
   audit_line("V-SLIP from this scenario's start (figures)", std::to_string(r.perturbed.steps),
              run_residual(r.perturbed));
   for (const auto& tr : r.terrain)
-    audit_line("V-SLIP over a " + format_rounded(100 * tr.height, 3) + " cm step", std::to_string(tr.run.steps),
-               run_residual(tr.run));
+    audit_line("V-SLIP over a " + format_rounded(100 * tr.height, 3) + " cm step",
+               std::to_string(tr.run.steps), run_residual(tr.run));
   md << "\nRough terrain: a single step in the ground 3.5 step lengths ahead (between two footholds), "
-     << o.terrain_steps << " steps from the reference's touchdown; recovered when max |h1| per step falls below "
+     << o.terrain_steps
+     << " steps from the reference's touchdown; recovered when max |h1| per step falls below "
      << format_rounded(o.terrain_tolerance, 3) << " m again:\n\n";
-  md << "| step height [cm] | survived? | disturbed step | steps to recover | max \\|h1\\| after the step [m] | "
+  md << "| step height [cm] | survived? | disturbed step | steps to recover | max \\|h1\\| after the step "
+        "[m] | "
         "failure |\n|---|---|---|---|---|---|\n";
   for (const auto& tr : r.terrain) {
     double mh = 0.0;
-    for (std::size_t i = static_cast<std::size_t>(std::max(0, tr.disturbed_step)); i < tr.run.max_h1.size(); ++i)
+    for (std::size_t i = static_cast<std::size_t>(std::max(0, tr.disturbed_step)); i < tr.run.max_h1.size();
+         ++i)
       mh = std::max(mh, tr.run.max_h1[i]);
     md << "| " << format_rounded(100 * tr.height, 3) << " | " << (tr.survived ? "yes" : "**no**") << " | "
-       << tr.disturbed_step << " | " << (tr.steps_to_recover >= 0 ? std::to_string(tr.steps_to_recover) : "never")
-       << " | " << format_rounded(mh, 4) << " | " << (tr.survived ? std::string("—") : one_line(tr.failure))
-       << " |\n";
+       << tr.disturbed_step << " | "
+       << (tr.steps_to_recover >= 0 ? std::to_string(tr.steps_to_recover) : "never") << " | "
+       << format_rounded(mh, 4) << " | " << (tr.survived ? std::string("—") : one_line(tr.failure)) << " |\n";
   }
   md << "\n";
 }
 
-void basin_table(std::ostringstream& md, const studies::VisserOptions& o, const studies::VslipStudyResult& r) {
+void basin_table(std::ostringstream& md, const studies::VisserOptions& o,
+                 const studies::VslipStudyResult& r) {
   md << "Basin slices at mid-stance (hip height × forward speed, " << r.passive_basin.result.samples.size()
      << " grid points over height [" << format_rounded(o.basin_height_lo, 4) << ", "
-     << format_rounded(o.basin_height_hi, 4) << "] m and speed [" << format_rounded(o.basin_speed_lo, 4) << ", "
-     << format_rounded(o.basin_speed_hi, 4) << "] m/s, other coordinates on the orbit):\n\n";
+     << format_rounded(o.basin_height_hi, 4) << "] m and speed [" << format_rounded(o.basin_speed_lo, 4)
+     << ", " << format_rounded(o.basin_speed_hi, 4) << "] m/s, other coordinates on the orbit):\n\n";
   md << "| model | orbit (height, speed) | converged | survived without converging | fell | other | max "
         "returns |\n|---|---|---|---|---|---|---|\n";
   auto line = [&md](const std::string& name, const studies::Slice& s, int steps) {
     using analysis::SampleClass;
     const double other = 1.0 - s.fraction(SampleClass::kConverged) - s.fraction(SampleClass::kNotConverged) -
                          s.fraction(SampleClass::kFell);
-    md << "| " << name << " | (" << format_rounded(s.height_star, 5) << " m, " << format_rounded(s.speed_star, 5)
-       << " m/s) | " << format_rounded(s.fraction(SampleClass::kConverged), 4) << " | "
+    md << "| " << name << " | (" << format_rounded(s.height_star, 5) << " m, "
+       << format_rounded(s.speed_star, 5) << " m/s) | "
+       << format_rounded(s.fraction(SampleClass::kConverged), 4) << " | "
        << format_rounded(s.fraction(SampleClass::kNotConverged), 4) << " | "
-       << format_rounded(s.fraction(SampleClass::kFell), 4) << " | " << format_rounded(std::max(0.0, other), 4)
-       << " | " << steps << " |\n";
+       << format_rounded(s.fraction(SampleClass::kFell), 4) << " | "
+       << format_rounded(std::max(0.0, other), 4) << " | " << steps << " |\n";
   };
   line("passive SLIP (reference gait)", r.passive_basin, o.basin_steps_passive);
   line("V-SLIP (Proposition 1)", r.vslip_basin, o.basin_steps);
@@ -176,19 +185,21 @@ StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStud
         "stiffness under the Proposition 1 controller (Sec. III), Table I parameters (m_h = "
      << format_rounded(p.hip_mass, 4) << " kg, L0 = " << format_rounded(p.rest_length, 4)
      << " m, α0 = " << format_rounded(p.attack_angle * 180.0 / std::numbers::pi, 4)
-     << "°, k0 = " << format_rounded(p.stiffness, 5) << " N/m, k ∈ [" << format_rounded(p.stiffness_min, 5) << ", "
-     << format_rounded(p.stiffness_max, 5) << "] N/m, L_e = " << format_rounded(p.transition_margin, 3)
+     << "°, k0 = " << format_rounded(p.stiffness, 5) << " N/m, k ∈ [" << format_rounded(p.stiffness_min, 5)
+     << ", " << format_rounded(p.stiffness_max, 5)
+     << "] N/m, L_e = " << format_rounded(p.transition_margin, 3)
      << " m, κp = " << format_rounded(p.kappa_p, 4) << ", κd = " << format_rounded(p.kappa_d, 4)
      << ", κv = " << format_rounded(p.kappa_v, 4) << ").\n\n";
   md << "Modelling choices (the paper leaves them open):\n\n";
   md << "- passive gait: the symmetric gait of the main family (highest mid-stance root of the shooting "
         "function) whose energy is solved for D/T = "
-     << format_rounded(in.target_speed, 4) << " m/s (the paper's speed, so `visser.slip.reference_speed` and, "
+     << format_rounded(in.target_speed, 4)
+     << " m/s (the paper's speed, so `visser.slip.reference_speed` and, "
         "through the reference, `visser.vslip.speed` are fixed partly by construction): E = "
      << format_rounded(gait.energy, 8) << " J, mid-stance height " << format_rounded(gait.midstance_height, 6)
      << " m, D = " << format_rounded(gait.step_length, 6) << " m, T = " << format_rounded(gait.step_time, 6)
-     << " s, T_swing (single support) = " << format_rounded(gait.single_support_time, 6) << " s, double support "
-     << format_rounded(gait.double_support_time, 6) << " s\n";
+     << " s, T_swing (single support) = " << format_rounded(gait.single_support_time, 6)
+     << " s, double support " << format_rounded(gait.double_support_time, 6) << " s\n";
   md << "- reference (footnote 1): finite Fourier series in q1 with " << in.harmonics
      << " harmonics, least-squares fit to 4000 samples of one period; fit residual q2*: RMS "
      << format_rounded(info.height_fit_rms, 3) << " m, max " << format_rounded(info.height_fit_max, 3)
@@ -205,9 +216,10 @@ StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStud
      << "** on its energy level (max nontrivial |λ| = " << format_rounded(st.nontrivial_radius_variational, 4)
      << "); ";
   if (r.boundary)
-    md << "along the family the nontrivial multipliers cross the unit circle at E ≈ " << format_rounded(*r.boundary, 5)
-       << " J (bisection, " << o.boundary_iterations
-       << " halvings), the gaits above it are stable. The V-SLIP controller stabilises a gait that is unstable "
+    md << "along the family the nontrivial multipliers cross the unit circle at E ≈ "
+       << format_rounded(*r.boundary, 5) << " J (bisection, " << o.boundary_iterations
+       << " halvings), the gaits above it are stable. The V-SLIP controller stabilises a gait that is "
+          "unstable "
           "without it.\n\n";
   else
     md << "no stability change was found in the sampled energy range.\n\n";
@@ -216,14 +228,17 @@ StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStud
         "shifted by −D at lift-off):\n\n";
   if (r.orbit.orbit.converged) {
     md << "| method | multipliers | max \\|λ\\| |\n|---|---|---|\n";
-    md << "| variational equations + saltation matrices | " << multipliers_list(r.orbit.multipliers_variational) << " | "
+    md << "| variational equations + saltation matrices | "
+       << multipliers_list(r.orbit.multipliers_variational) << " | "
        << format_rounded(r.orbit.radius_variational, 6) << " |\n";
     md << "| central finite differences of P | " << multipliers_list(r.orbit.multipliers_fd) << " | "
        << (r.orbit.multipliers_fd.size() > 0 ? format_rounded(r.orbit.radius_fd, 6) : "—") << " |\n\n";
-    md << "- period " << format_rounded(r.orbit.step_time, 8) << " s, speed " << format_rounded(r.orbit.speed, 8)
-       << " m/s, " << r.orbit.orbit.map_evaluations << " map evaluations; verdict: "
-       << (r.orbit.radius_variational < 1.0 ? "**asymptotically stable** (all |λ| < 1, as Proposition 1 claims)"
-                                            : "**not stable** (some |λ| ≥ 1)")
+    md << "- period " << format_rounded(r.orbit.step_time, 8) << " s, speed "
+       << format_rounded(r.orbit.speed, 8) << " m/s, " << r.orbit.orbit.map_evaluations
+       << " map evaluations; verdict: "
+       << (r.orbit.radius_variational < 1.0
+               ? "**asymptotically stable** (all |λ| < 1, as Proposition 1 claims)"
+               : "**not stable** (some |λ| ≥ 1)")
        << "\n\n";
   } else {
     md << "not found: " << one_line(r.orbit.orbit.reason) << "\n\n";
@@ -235,14 +250,15 @@ StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStud
      << out.figure_base << ".json`.\n\n";
   md << "The V-SLIP with feet (Sec. IV) and with knees (Sec. V) have sections of their own (scenarios "
         "`visser_feet.toml`, `visser_knees.toml`).\n\n";
-  md << figure_markdown(out,
-                        "Visser: error functions h1, h2 (Fig. 4), hip path (Fig. 11), stiffness (Fig. 12), energy "
-                        "balance (Figs. 13-14), passive gait family, basin slices");
+  md << figure_markdown(
+      out,
+      "Visser: error functions h1, h2 (Fig. 4), hip path (Fig. 11), stiffness (Fig. 12), energy "
+      "balance (Figs. 13-14), passive gait family, basin slices");
   out.markdown = md.str();
   out.summary = "V-SLIP " + format_rounded(r.nominal.speed, 6) + " m/s, CoT " +
                 format_rounded(r.nominal.cost_of_transport, 3) + ", max |λ| " +
-                (r.orbit.orbit.converged ? format_rounded(r.orbit.radius_variational, 4) : "—") + ", passive |λ| " +
-                format_rounded(st.nontrivial_radius_variational, 4);
+                (r.orbit.orbit.converged ? format_rounded(r.orbit.radius_variational, 4) : "—") +
+                ", passive |λ| " + format_rounded(st.nontrivial_radius_variational, 4);
   return out;
 }
 

@@ -18,9 +18,9 @@
 #include "json.hpp"
 #include "output.hpp"
 #include "python_script.hpp"
+#include "report_stability.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
-#include "report_stability.hpp"
 #include "stability.hpp"
 #include "study.hpp"
 
@@ -124,7 +124,6 @@ std::string figure_caption(const RunRecord& run) {
   if (run.scenario.model == "classic.impact_chain") return run.scenario.name + ": displacements over time";
   return run.scenario.name + ": states over time";
 }
-
 
 void write_report_md(const std::vector<Entry>& entries, const std::vector<ClaimResult>& claims,
                      const FigureStatus& figures, const ReportOptions& options,

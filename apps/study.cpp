@@ -31,8 +31,12 @@ std::string known_studies() {
   return known;
 }
 
-nlohmann::json json_number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
-nlohmann::json json_number(std::optional<double> value) { return value ? json_number(*value) : nlohmann::json(); }
+nlohmann::json json_number(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
+}
+nlohmann::json json_number(std::optional<double> value) {
+  return value ? json_number(*value) : nlohmann::json();
+}
 
 nlohmann::json json_vector(const hybrid::Vector& values) {
   nlohmann::json a = nlohmann::json::array();
@@ -68,8 +72,9 @@ nlohmann::json slice_json(const studies::Slice& s) {
 std::string solver_uses_text(const std::vector<studies::SolverUse>& uses) {
   std::string text;
   for (const auto& u : uses)
-    text += (text.empty() ? "" : "; ") + u.purpose + " rtol " + studies::format_rounded(u.rtol, 3) + ", atol " +
-            studies::format_rounded(u.atol, 3) + (u.overridden ? " (study option)" : " (the scenario's [solver])");
+    text += (text.empty() ? "" : "; ") + u.purpose + " rtol " + studies::format_rounded(u.rtol, 3) +
+            ", atol " + studies::format_rounded(u.atol, 3) +
+            (u.overridden ? " (study option)" : " (the scenario's [solver])");
   return text.empty() ? "—" : text;
 }
 
@@ -83,7 +88,8 @@ std::string render_study_figure(const StudyContext& context, const StudyOutput& 
     f << out.figure_data.dump(1) << "\n";
     if (!f) return "cannot write " + json.string();
   }
-  return run_python_script(context.python, context.scripts_dir / out.figure_script, {json.string(), png.string()});
+  return run_python_script(context.python, context.scripts_dir / out.figure_script,
+                           {json.string(), png.string()});
 }
 
 std::string figure_markdown(const StudyOutput& out, const std::string& caption) {
@@ -117,8 +123,8 @@ StudyOutput run_study(const StudyContext& context) {
     }
   }
   if (!out.error.empty()) {
-    out.markdown = "#### Study `" + (info ? info->name : std::string("?")) + "` failed\n\n`" + one_line(out.error) +
-                   "`\n\n";
+    out.markdown = "#### Study `" + (info ? info->name : std::string("?")) + "` failed\n\n`" +
+                   one_line(out.error) + "`\n\n";
   }
   return out;
 }

@@ -8,15 +8,14 @@
 
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "claims.hpp"
-#include "stride/models/parameters.hpp"
 #include "run.hpp"
+#include "stride/models/parameters.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/solver.hpp"
 #include "stride/studies/text.hpp"
@@ -100,7 +99,8 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
 /// The Visser SLIP / V-SLIP study and its renderers (render_vslip.cpp, render_swing.cpp).
 StudyInfo visser_study_info();
 StudyOutput render_vslip_study(const StudyContext& ctx, const studies::VslipStudyInput& input,
-                               const studies::VisserOptions& options, const studies::VslipStudyResult& result);
+                               const studies::VisserOptions& options,
+                               const studies::VslipStudyResult& result);
 StudyOutput render_swing_study(const StudyContext& ctx, const studies::VisserOptions& options,
                                const studies::SwingStudyResult& result);
 

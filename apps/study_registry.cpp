@@ -12,7 +12,8 @@ namespace {
 
 template <class Options>
 StudyInfo describe(std::string name, std::string description, std::string model_list,
-                   std::function<bool(std::string_view)> accepts, const models::ParameterSchema<Options>& schema) {
+                   std::function<bool(std::string_view)> accepts,
+                   const models::ParameterSchema<Options>& schema) {
   StudyInfo info;
   info.name = std::move(name);
   info.description = std::move(description);
@@ -25,7 +26,8 @@ StudyInfo describe(std::string name, std::string description, std::string model_
 }
 
 std::string seconds_since(std::chrono::steady_clock::time_point start) {
-  return studies::format_rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 3) +
+  return studies::format_rounded(
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 3) +
          " s";
 }
 
@@ -38,7 +40,8 @@ const hybrid::SimulationResult* usable_run(const RunRecord& run) {
 
 StudyInfo hzd_study_info() {
   StudyInfo info = describe(
-      "hzd", "HZD cross-check: closed-form hybrid zero dynamics against the full closed loop", "hzd.bauer, hzd.rabbit",
+      "hzd", "HZD cross-check: closed-form hybrid zero dynamics against the full closed loop",
+      "hzd.bauer, hzd.rabbit",
       [](std::string_view model) { return model == "hzd.bauer" || model == "hzd.rabbit"; },
       studies::hzd_study_schema());
   info.run = [](const StudyContext& ctx, const models::ParameterSet& values) {
@@ -66,7 +69,9 @@ StudyInfo visser_study_info() {
       "Visser et al. SLIP / V-SLIP: passive gait family, reference, speed, cost of transport, closed-loop "
       "multipliers, energy audit, basin slices, rough terrain, swing-leg sweeps",
       "slip.vslip, slip.feet, slip.knees",
-      [](std::string_view model) { return model == "slip.vslip" || model == "slip.feet" || model == "slip.knees"; },
+      [](std::string_view model) {
+        return model == "slip.vslip" || model == "slip.feet" || model == "slip.knees";
+      },
       studies::visser_study_schema());
   info.run = [](const StudyContext& ctx, const models::ParameterSet& values) {
     const auto start = std::chrono::steady_clock::now();

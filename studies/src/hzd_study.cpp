@@ -4,8 +4,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <memory>
+#include <stdexcept>
 
 #include "stride/analysis/parallel.hpp"
 #include "stride/analysis/poincare.hpp"
@@ -71,11 +71,12 @@ std::vector<HzdBasinSample> basin_line(const FiveLinkWalker& walker, double l1_s
   const int workers = std::min(analysis::resolve_threads(o.threads), points);
   std::vector<std::unique_ptr<analysis::PoincareMap>> maps;
   for (int w = 0; w < workers; ++w)
-    maps.push_back(std::make_unique<analysis::PoincareMap>(walker.system(), impact_section(), map_options(simulator)));
+    maps.push_back(
+        std::make_unique<analysis::PoincareMap>(walker.system(), impact_section(), map_options(simulator)));
   analysis::parallel_for(points, workers, [&](long i, int worker) {
     const double l1 = lo + (hi - lo) * static_cast<double>(i) / (points - 1);
-    samples[static_cast<std::size_t>(i)] =
-        classify(walker, *maps[static_cast<std::size_t>(worker)], l1, l1_star, o.basin_steps, o.basin_tolerance);
+    samples[static_cast<std::size_t>(i)] = classify(walker, *maps[static_cast<std::size_t>(worker)], l1,
+                                                    l1_star, o.basin_steps, o.basin_tolerance);
   });
   return samples;
 }
@@ -209,7 +210,8 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
   analysis::OrbitOptions oo;
   oo.both_methods = true;
   oo.tolerance = o.orbit_newton_tolerance;
-  r.orbit = analysis::find_periodic_orbit(map, walker.surface_state(walker.gait().theta_minus, 1.05 * r.l1_star), oo);
+  r.orbit = analysis::find_periodic_orbit(
+      map, walker.surface_state(walker.gait().theta_minus, 1.05 * r.l1_star), oo);
   if (r.orbit.converged) {
     r.full_l1 = walker.angular_momentum(r.orbit.state);
     r.full_multiplier = r.orbit.floquet.multipliers(0).real();
@@ -230,7 +232,8 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
     analysis::PoincareMap gmap(w.system(), impact_section(), map_options(gain_solver));
     analysis::OrbitOptions go;
     go.tolerance = o.orbit_newton_tolerance;
-    const auto orbit = analysis::find_periodic_orbit(gmap, w.surface_state(w.gait().theta_minus, r.l1_star), go);
+    const auto orbit =
+        analysis::find_periodic_orbit(gmap, w.surface_state(w.gait().theta_minus, r.l1_star), go);
     HzdGainRow row;
     row.omega = omega;
     if (orbit.converged) {
@@ -246,7 +249,8 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
     so.record_dense_output = true;
     hybrid::Simulator sim(walker.system(), so);
     const auto& impact = walker.system()->mode(0).guards.front();
-    const auto one = sim.run(models::hzd::kStanceMode, 0.0, impact.reset(0.0, r.orbit.state), 0.999 * r.orbit.period);
+    const auto one =
+        sim.run(models::hzd::kStanceMode, 0.0, impact.reset(0.0, r.orbit.state), 0.999 * r.orbit.period);
     r.orbit_violations = run_violations(walker, one, r.orbit.period / 400);
   }
   if (o.run) r.run_violations = run_violations(walker, *o.run, o.run_sample_dt);

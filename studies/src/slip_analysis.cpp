@@ -9,7 +9,8 @@ namespace {
 namespace slip = models::slip;
 
 /// Splits off the multiplier nearest +1 (the energy multiplier of a conservative system).
-void split_energy_multiplier(const Eigen::VectorXcd& all, double& trivial, Eigen::VectorXcd& rest, double& radius) {
+void split_energy_multiplier(const Eigen::VectorXcd& all, double& trivial, Eigen::VectorXcd& rest,
+                             double& radius) {
   Eigen::Index best = 0;
   for (Eigen::Index i = 1; i < all.size(); ++i) {
     if (std::abs(all[i] - 1.0) < std::abs(all[best] - 1.0)) best = i;
@@ -78,14 +79,15 @@ PassiveGaitStability passive_gait_stability(const SlipParams& params, const Pass
   s.multipliers_fd = analysis::floquet_analysis(fd.chart).multipliers;
   s.multipliers_variational = analysis::floquet_analysis(var.chart).multipliers;
   split_energy_multiplier(s.multipliers_fd, s.energy_multiplier_fd, s.nontrivial_fd, s.nontrivial_radius_fd);
-  split_energy_multiplier(s.multipliers_variational, s.energy_multiplier_variational, s.nontrivial_variational,
-                          s.nontrivial_radius_variational);
+  split_energy_multiplier(s.multipliers_variational, s.energy_multiplier_variational,
+                          s.nontrivial_variational, s.nontrivial_radius_variational);
   s.ok = true;
   s.message = "ok";
   return s;
 }
 
-std::vector<GaitFamilyPoint> passive_gait_family(const SlipParams& params, const std::vector<double>& energies,
+std::vector<GaitFamilyPoint> passive_gait_family(const SlipParams& params,
+                                                 const std::vector<double>& energies,
                                                  const slip::GaitSearchOptions& search) {
   std::vector<GaitFamilyPoint> out;
   for (const double e : energies) {
@@ -97,9 +99,9 @@ std::vector<GaitFamilyPoint> passive_gait_family(const SlipParams& params, const
   return out;
 }
 
-std::unique_ptr<analysis::PoincareMap> make_vslip_touchdown_map(const SlipParams& params,
-                                                                std::shared_ptr<const ReferenceGait> reference,
-                                                                const hybrid::SimulatorOptions& simulator) {
+std::unique_ptr<analysis::PoincareMap> make_vslip_touchdown_map(
+    const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
+    const hybrid::SimulatorOptions& simulator) {
   return std::make_unique<analysis::PoincareMap>(
       wrapped_vslip(params, std::move(reference)),
       analysis::Section::event(slip::kVslipSingle, slip::kTouchdownGuard),
@@ -155,15 +157,17 @@ analysis::BasinOptions SliceGrid::basin_options() const {
   return bo;
 }
 
-analysis::BasinResult passive_basin_slice(const SlipParams& params, const PassiveGait& gait, const SliceGrid& grid,
-                                          const hybrid::SimulatorOptions& simulator) {
+analysis::BasinResult passive_basin_slice(const SlipParams& params, const PassiveGait& gait,
+                                          const SliceGrid& grid, const hybrid::SimulatorOptions& simulator) {
   auto sys = std::make_shared<const hybrid::HybridSystem>(slip::make_passive_slip(params));
-  auto factory = analysis::make_map_factory(sys, passive_midstance_section(),
-                                            slip_poincare_options(slip::passive_slip_failure_guards(), simulator));
+  auto factory =
+      analysis::make_map_factory(sys, passive_midstance_section(),
+                                 slip_poincare_options(slip::passive_slip_failure_guards(), simulator));
   return analysis::basin_of_attraction(factory, gait.midstance_state, grid.basin_options());
 }
 
-analysis::PeriodicOrbit vslip_midstance_orbit(const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
+analysis::PeriodicOrbit vslip_midstance_orbit(const SlipParams& params,
+                                              std::shared_ptr<const ReferenceGait> reference,
                                               const hybrid::SimulatorOptions& simulator, double tolerance) {
   analysis::PoincareMap map(wrapped_vslip(params, reference), vslip_midstance_section(),
                             slip_poincare_options(slip::vslip_failure_guards(), simulator));
@@ -174,11 +178,13 @@ analysis::PeriodicOrbit vslip_midstance_orbit(const SlipParams& params, std::sha
   return orbit;
 }
 
-analysis::BasinResult vslip_basin_slice(const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
+analysis::BasinResult vslip_basin_slice(const SlipParams& params,
+                                        std::shared_ptr<const ReferenceGait> reference,
                                         const analysis::PeriodicOrbit& orbit, const SliceGrid& grid,
                                         const hybrid::SimulatorOptions& simulator) {
-  auto factory = analysis::make_map_factory(wrapped_vslip(params, std::move(reference)), vslip_midstance_section(),
-                                            slip_poincare_options(slip::vslip_failure_guards(), simulator));
+  auto factory =
+      analysis::make_map_factory(wrapped_vslip(params, std::move(reference)), vslip_midstance_section(),
+                                 slip_poincare_options(slip::vslip_failure_guards(), simulator));
   return analysis::basin_of_attraction(factory, orbit, grid.basin_options());
 }
 

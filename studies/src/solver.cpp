@@ -9,7 +9,8 @@ namespace stride::studies {
 void ToleranceOverride::validate(const std::string& name) const {
   auto ok = [](double v) { return std::isfinite(v) && v >= 0.0 && v < 1.0; };
   if (!ok(rtol) || !ok(atol))
-    throw std::invalid_argument(name + ": tolerances must lie in [0, 1) (0: the scenario's [solver]), got rtol = " +
+    throw std::invalid_argument(name +
+                                ": tolerances must lie in [0, 1) (0: the scenario's [solver]), got rtol = " +
                                 std::to_string(rtol) + ", atol = " + std::to_string(atol));
 }
 

@@ -6,8 +6,9 @@
 
 namespace stride::studies {
 
-StabilityResult analyse_stability(std::shared_ptr<const hybrid::HybridSystem> system, const analysis::Section& section,
-                                  const hybrid::Vector& guess, const StabilityOptions& options) {
+StabilityResult analyse_stability(std::shared_ptr<const hybrid::HybridSystem> system,
+                                  const analysis::Section& section, const hybrid::Vector& guess,
+                                  const StabilityOptions& options) {
   StabilityResult r;
   analysis::OrbitOptions orbit_options = options.orbit;
   orbit_options.both_methods = true;
@@ -29,7 +30,8 @@ StabilityResult analyse_stability(std::shared_ptr<const hybrid::HybridSystem> sy
   const bool variational_first = orbit_options.jacobian == analysis::JacobianMethod::kVariational;
   r.monodromy_variational = variational_first ? r.orbit.monodromy : r.orbit.monodromy_other;
   r.monodromy_finite_differences = variational_first ? r.orbit.monodromy_other : r.orbit.monodromy;
-  if (r.monodromy_variational.size() > 0) r.floquet_variational = analysis::floquet_analysis(r.monodromy_variational);
+  if (r.monodromy_variational.size() > 0)
+    r.floquet_variational = analysis::floquet_analysis(r.monodromy_variational);
   if (r.monodromy_finite_differences.size() > 0)
     r.floquet_finite_differences = analysis::floquet_analysis(r.monodromy_finite_differences);
 

@@ -10,8 +10,8 @@ using models::ParameterSchema;
 ParameterSchema<ToleranceOverride> tolerance_schema(const std::string& owner, const std::string& name,
                                                     const std::string& what) {
   return ParameterSchema<ToleranceOverride>(owner)
-      .real(name + "_rtol", &ToleranceOverride::rtol, "", "relative tolerance of " + what + " (0: the scenario's)",
-            0.0, 0.5)
+      .real(name + "_rtol", &ToleranceOverride::rtol, "",
+            "relative tolerance of " + what + " (0: the scenario's)", 0.0, 0.5)
       .real(name + "_atol", &ToleranceOverride::atol, "",
             "absolute tolerance of " + what + " (0: rtol/10, or the scenario's when rtol is 0)", 0.0, 0.5);
 }
@@ -24,15 +24,18 @@ const ParameterSchema<HzdStudyOptions>& hzd_study_schema() {
     using O = HzdStudyOptions;
     return ParameterSchema<O>(owner)
         .count("basin_points", &O::basin_points, "", "L1⁻ values on the basin line", 3, 100001)
-        .real("basin_lower", &O::basin_lower, "", "line starts at basin_lower · L1* (> basin_upper)", kPositive, 100.0)
+        .real("basin_lower", &O::basin_lower, "", "line starts at basin_lower · L1* (> basin_upper)",
+              kPositive, 100.0)
         .real("basin_upper", &O::basin_upper, "", "line ends at basin_upper · L1*", kPositive, 100.0)
         .count("basin_steps", &O::basin_steps, "", "returns per basin sample at most", 1, 100000)
-        .real("basin_tolerance", &O::basin_tolerance, "", "converged when |L1 − L1*| ≤ this · |L1*|", kPositive, 0.5)
-        .real("orbit_newton_tolerance", &O::orbit_newton_tolerance, "", "Newton tolerance of the orbits", kPositive,
-              1.0)
+        .real("basin_tolerance", &O::basin_tolerance, "", "converged when |L1 − L1*| ≤ this · |L1*|",
+              kPositive, 0.5)
+        .real("orbit_newton_tolerance", &O::orbit_newton_tolerance, "", "Newton tolerance of the orbits",
+              kPositive, 1.0)
         .count("threads", &O::threads, "", "worker threads of the basin line (0: all cores)", 0, 1024)
         .include(&O::orbit_tolerances,
-                 tolerance_schema(owner, "orbit", "the orbits, their monodromy, the gain sweep, the contact check"))
+                 tolerance_schema(owner, "orbit",
+                                  "the orbits, their monodromy, the gain sweep, the contact check"))
         .include(&O::basin_tolerances, tolerance_schema(owner, "basin", "the basin samples"));
   }();
   return schema;
@@ -46,32 +49,48 @@ const ParameterSchema<VisserOptions>& visser_study_schema() {
         .real("family_energy_lo", &O::family_energy_lo, "J", "passive gait family from", kPositive, kInfinity)
         .real("family_energy_hi", &O::family_energy_hi, "J", "passive gait family to", kPositive, kInfinity)
         .count("family_points", &O::family_points, "", "gaits of the family", 2, 200)
-        .count("boundary_iterations", &O::boundary_iterations, "", "bisection halvings of the stability boundary", 0, 40)
+        .count("boundary_iterations", &O::boundary_iterations, "",
+               "bisection halvings of the stability boundary", 0, 40)
         .count("cot_steps", &O::cot_steps, "", "steps of the speed / cost-of-transport walks", 1, 1000)
-        .count("compare_harmonics", &O::compare_harmonics, "", "harmonics of the coarser reference fit", 1, 64)
-        .count("figure_steps", &O::figure_steps, "", "V-SLIP steps from the scenario's start (figures)", 1, 1000)
+        .count("compare_harmonics", &O::compare_harmonics, "", "harmonics of the coarser reference fit", 1,
+               64)
+        .count("figure_steps", &O::figure_steps, "", "V-SLIP steps from the scenario's start (figures)", 1,
+               1000)
         .count("figure_samples", &O::figure_samples, "", "figure samples per step", 10, 5000)
-        .count("passive_steps", &O::passive_steps, "", "steps of the passive energy-conservation run", 1, 1000)
+        .count("passive_steps", &O::passive_steps, "", "steps of the passive energy-conservation run", 1,
+               1000)
         .count("terrain_steps", &O::terrain_steps, "", "steps over the single step in the ground", 4, 1000)
-        .real("terrain_tolerance", &O::terrain_tolerance, "m", "V-SLIP recovered when max |h1| < this", kPositive, 1.0)
-        .real("swing_terrain_tolerance", &O::swing_terrain_tolerance, "", "swing models: lift-off deviation [m, m/s]",
+        .real("terrain_tolerance", &O::terrain_tolerance, "m", "V-SLIP recovered when max |h1| < this",
               kPositive, 1.0)
+        .real("swing_terrain_tolerance", &O::swing_terrain_tolerance, "",
+              "swing models: lift-off deviation [m, m/s]", kPositive, 1.0)
         .count("basin_resolution", &O::basin_resolution, "", "mid-stance basin grid per axis", 2, 101)
-        .real("basin_height_lo", &O::basin_height_lo, "m", "mid-stance basin: hip height from", kPositive, kInfinity)
-        .real("basin_height_hi", &O::basin_height_hi, "m", "mid-stance basin: hip height to", kPositive, kInfinity)
-        .real("basin_speed_lo", &O::basin_speed_lo, "m/s", "mid-stance basin: forward speed from", kPositive, kInfinity)
-        .real("basin_speed_hi", &O::basin_speed_hi, "m/s", "mid-stance basin: forward speed to", kPositive, kInfinity)
-        .count("basin_steps_passive", &O::basin_steps_passive, "", "returns per passive basin sample", 1, 1000)
+        .real("basin_height_lo", &O::basin_height_lo, "m", "mid-stance basin: hip height from", kPositive,
+              kInfinity)
+        .real("basin_height_hi", &O::basin_height_hi, "m", "mid-stance basin: hip height to", kPositive,
+              kInfinity)
+        .real("basin_speed_lo", &O::basin_speed_lo, "m/s", "mid-stance basin: forward speed from", kPositive,
+              kInfinity)
+        .real("basin_speed_hi", &O::basin_speed_hi, "m/s", "mid-stance basin: forward speed to", kPositive,
+              kInfinity)
+        .count("basin_steps_passive", &O::basin_steps_passive, "", "returns per passive basin sample", 1,
+               1000)
         .count("basin_steps", &O::basin_steps, "", "returns per V-SLIP / swing basin sample", 1, 1000)
-        .real("basin_tolerance", &O::basin_tolerance, "", "converged within this of the orbit (chart)", kPositive, 1.0)
-        .count("swing_basin_resolution", &O::swing_basin_resolution, "", "lift-off basin grid per axis", 2, 101)
-        .real("swing_basin_height", &O::swing_basin_height, "m", "lift-off basin: ± hip height", kPositive, 1.0)
-        .real("swing_basin_speed_lo", &O::swing_basin_speed_lo, "", "lift-off basin: speed factor from", kPositive, 10.0)
-        .real("swing_basin_speed_hi", &O::swing_basin_speed_hi, "", "lift-off basin: speed factor to", kPositive, 10.0)
+        .real("basin_tolerance", &O::basin_tolerance, "", "converged within this of the orbit (chart)",
+              kPositive, 1.0)
+        .count("swing_basin_resolution", &O::swing_basin_resolution, "", "lift-off basin grid per axis", 2,
+               101)
+        .real("swing_basin_height", &O::swing_basin_height, "m", "lift-off basin: ± hip height", kPositive,
+              1.0)
+        .real("swing_basin_speed_lo", &O::swing_basin_speed_lo, "", "lift-off basin: speed factor from",
+              kPositive, 10.0)
+        .real("swing_basin_speed_hi", &O::swing_basin_speed_hi, "", "lift-off basin: speed factor to",
+              kPositive, 10.0)
         .count("swing_basin_steps", &O::swing_basin_steps, "", "returns per lift-off basin sample", 1, 1000)
         .count("threads", &O::threads, "", "basin worker threads (0: all cores)", 0, 1024)
-        .include(&O::gait_tolerances,
-                 tolerance_schema(owner, "gait", "the passive gaits (family, multipliers, energy conservation)"))
+        .include(
+            &O::gait_tolerances,
+            tolerance_schema(owner, "gait", "the passive gaits (family, multipliers, energy conservation)"))
         .include(&O::basin_passive_tolerances, tolerance_schema(owner, "basin_passive", "the passive basin"))
         .include(&O::basin_tolerances, tolerance_schema(owner, "basin", "the V-SLIP basin"))
         .include(&O::swing_basin_tolerances, tolerance_schema(owner, "swing_basin", "the lift-off basin"));

@@ -1,11 +1,11 @@
 #include "stride/studies/text.hpp"
 
-#include "stride/models/parameters.hpp"
-
 #include <array>
 #include <cmath>
 #include <complex>
 #include <cstdio>
+
+#include "stride/models/parameters.hpp"
 
 namespace stride::studies {
 

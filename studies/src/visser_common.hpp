@@ -23,13 +23,14 @@ inline constexpr std::array<double, 6> kTerrainSteps{0.01, -0.01, 0.02, -0.02, 0
 // A claim without a paper value whose verdict is the propositions' claim max |λ| < 1.
 inline Claim multiplier_claim(const std::string& id, const std::string& scenario, const std::string& model,
                               std::optional<double> radius, const std::string& note) {
-  return bound_claim(id, scenario,
-                     "max |λ| of the closed-loop periodic orbit of the " + model +
-                         " (Floquet multipliers, variational monodromy with saltation)",
-                     radius, 1.0, "1",
-                     "paper value null: Visser et al. give no multipliers; the verdict is the proposition's claim of "
-                     "asymptotic convergence, max |λ| < 1 (one-sided). " +
-                         note);
+  return bound_claim(
+      id, scenario,
+      "max |λ| of the closed-loop periodic orbit of the " + model +
+          " (Floquet multipliers, variational monodromy with saltation)",
+      radius, 1.0, "1",
+      "paper value null: Visser et al. give no multipliers; the verdict is the proposition's claim of "
+      "asymptotic convergence, max |λ| < 1 (one-sided). " +
+          note);
 }
 
 }  // namespace stride::studies

@@ -43,8 +43,9 @@ void VisserOptions::validate() const {
 }
 
 double Slice::fraction(analysis::SampleClass c) const {
-  return result.samples.empty() ? 0.0
-                                : static_cast<double>(result.count(c)) / static_cast<double>(result.samples.size());
+  return result.samples.empty()
+             ? 0.0
+             : static_cast<double>(result.count(c)) / static_cast<double>(result.samples.size());
 }
 
 }  // namespace stride::studies

@@ -42,7 +42,9 @@ SwingModel feet_model(const slip::VslipFeetParams& p, const slip::HipReference& 
                                                      const hybrid::SimulatorOptions& so) {
     return slip::vslip_feet_step_response(p, ref, x0, dz, steps, 3.5, tolerance, so);
   };
-  m.errors = [p, ref](std::string_view mode, const Vector& x) { return Vector(slip::feet_errors(p, ref, mode, x)); };
+  m.errors = [p, ref](std::string_view mode, const Vector& x) {
+    return Vector(slip::feet_errors(p, ref, mode, x));
+  };
   m.stiffness_of = [p, ref](std::string_view mode, const Vector& x) -> Eigen::Vector2d {
     if (is_single(mode)) return {p.stiffness + slip::feet_single_support_control(p, ref, x)[0], std::nan("")};
     const Eigen::Vector2d u =
@@ -78,7 +80,9 @@ SwingModel knees_model(const slip::VslipKneesParams& p, const slip::HipReference
                                                      const hybrid::SimulatorOptions& so) {
     return slip::vslip_knees_step_response(p, ref, x0, dz, steps, 3.5, tolerance, so);
   };
-  m.errors = [p, ref](std::string_view mode, const Vector& x) { return Vector(slip::knees_errors(p, ref, mode, x)); };
+  m.errors = [p, ref](std::string_view mode, const Vector& x) {
+    return Vector(slip::knees_errors(p, ref, mode, x));
+  };
   m.stiffness_of = [p, ref](std::string_view mode, const Vector& x) -> Eigen::Vector2d {
     if (is_single(mode)) {
       const auto phase = mode == slip::kSwingSingleHold ? slip::SwingPhase::kHold : slip::SwingPhase::kSwing;
@@ -107,7 +111,8 @@ SwingFigure sample_figure(const SwingModel& m, const hybrid::SimulationResult& f
   const double h0 = m.energy(slip::kSwingSingle, in.initial_state);
   for (Eigen::Index i = 0; i < n; ++i) {
     const double ts = std::min(t1, t0 + (t1 - t0) * static_cast<double>(i) / static_cast<double>(samples));
-    const hybrid::Segment& sg = fr.trajectory.segments[static_cast<std::size_t>(fr.trajectory.segment_at(ts))];
+    const hybrid::Segment& sg =
+        fr.trajectory.segments[static_cast<std::size_t>(fr.trajectory.segment_at(ts))];
     const Vector x = sg.sample(ts);
     const std::string mode = m.audited->mode(sg.mode).name;
     const Eigen::Index a = x.size() - slip::kAuditStates;
@@ -136,40 +141,49 @@ void add_claims(const SwingStudyInput& in, const VisserOptions& o, const SwingMo
       r.orbit.converged ? format_rounded(m.reference.step_length / r.orbit.period, 6) : std::string("—");
   const auto& w = r.on_orbit;
   r.claims.push_back(make_claim(
-      "visser." + m.key + ".speed", in.scenario, "average forward speed of the " + m.title + " (Visser et al. Sec. VI)",
-      paper_speed, w.ok ? std::optional<double>(w.average_speed) : std::nullopt, "m/s", kSpeedTolerance,
-      "Δx/Δt over " + std::to_string(o.cot_steps) + " steps on the closed-loop orbit (D / period = " + orbit_speed +
+      "visser." + m.key + ".speed", in.scenario,
+      "average forward speed of the " + m.title + " (Visser et al. Sec. VI)", paper_speed,
+      w.ok ? std::optional<double>(w.average_speed) : std::nullopt, "m/s", kSpeedTolerance,
+      "Δx/Δt over " + std::to_string(o.cot_steps) +
+          " steps on the closed-loop orbit (D / period = " + orbit_speed +
           " m/s); from the reference's lift-off " + format_rounded(r.from_reference.average_speed, 6) +
           " m/s; period " + (r.orbit.converged ? format_rounded(r.orbit.period, 5) : std::string("—")) +
           " s against the reference's " + format_rounded(r.reference_step_time, 5) +
-          " s. The swing leg makes the hip lag the reference (Sec. VI). Most likely reason for the difference: the "
+          " s. The swing leg makes the hip lag the reference (Sec. VI). Most likely reason for the "
+          "difference: the "
           "swing leg's angular velocity just after lift-off, which the printed lift-off map fixes (q̇3 = " +
           format_rounded(r.liftoff_swing_velocity, 3) +
-          " rad/s on the orbit); the sweeps over it and over T_swing in the report show the speed's dependence "
+          " rad/s on the orbit); the sweeps over it and over T_swing in the report show the speed's "
+          "dependence "
           "(ours: T_swing = " +
           format_rounded(m.reference.single_support_time, 5) + " s, the passive gait's single-support time)" +
           (w.ok ? "" : "; the walk failed: " + one_line(w.message))));
   r.claims.push_back(make_claim(
-      "visser." + m.key + ".cot", in.scenario, "cost of transport of the " + m.title + ", eq. (20)", paper_cot,
-      w.ok ? std::optional<double>(w.cost_of_transport) : std::nullopt, "1", kCotTolerance,
+      "visser." + m.key + ".cot", in.scenario, "cost of transport of the " + m.title + ", eq. (20)",
+      paper_cot, w.ok ? std::optional<double>(w.cost_of_transport) : std::nullopt, "1", kCotTolerance,
       "∫|⟨u|y⟩|dt / (m g0 Δx) over the same walk, m = m_h + 2 m_f = " + format_rounded(m.total_mass, 4) +
-          " kg (our reading of eq. (20)); with m = m_h + m_f = " + format_rounded(m.hip_mass + m.foot_mass, 4) +
-          " kg (the paper's wording) C = " + format_rounded(r.cot_one_foot, 4) + "; ∫|⟨u|y⟩|dt = " +
-          format_rounded(w.abs_port_work, 5) + " J over " + format_rounded(w.distance, 5) +
-          " m. Unlike the V-SLIP, here the inputs do real work on the swing leg every step, so C is not a fit "
+          " kg (our reading of eq. (20)); with m = m_h + m_f = " +
+          format_rounded(m.hip_mass + m.foot_mass, 4) + " kg (the paper's wording) C = " +
+          format_rounded(r.cot_one_foot, 4) + "; ∫|⟨u|y⟩|dt = " + format_rounded(w.abs_port_work, 5) +
+          " J over " + format_rounded(w.distance, 5) +
+          " m. Unlike the V-SLIP, here the inputs do real work on the swing leg every step, so C is not a "
+          "fit "
           "artefact; it depends on T_swing and on the swing reference (minimum-jerk" +
           std::string(m.key == "knees" ? ", parabolic retraction" : "") + "), which the paper leaves open"));
   r.claims.push_back(multiplier_claim(
-      "visser." + m.key + ".max_multiplier", in.scenario, m.title + " (" + m.proposition + ")", r.radius_variational,
-      r.orbit.converged ? "Lift-off section (double_support_band → single_support), chart (q2, p1, p2, c_r, c_f); "
-                          "finite differences give max |λ| " +
-                              format_optional(r.radius_fd, 6)
-                        : "no orbit: " + one_line(r.orbit.reason)));
+      "visser." + m.key + ".max_multiplier", in.scenario, m.title + " (" + m.proposition + ")",
+      r.radius_variational,
+      r.orbit.converged
+          ? "Lift-off section (double_support_band → single_support), chart (q2, p1, p2, c_r, c_f); "
+            "finite differences give max |λ| " +
+                format_optional(r.radius_fd, 6)
+          : "no orbit: " + one_line(r.orbit.reason)));
 }
 
 }  // namespace
 
-SwingModel make_swing_model(SwingKind kind, const slip::VslipKneesParams& params, const slip::HipReference& reference) {
+SwingModel make_swing_model(SwingKind kind, const slip::VslipKneesParams& params,
+                            const slip::HipReference& reference) {
   return kind == SwingKind::kFeet ? feet_model(params.base, reference) : knees_model(params, reference);
 }
 
@@ -188,7 +202,8 @@ analysis::Section swing_section() {
   return s;
 }
 
-analysis::PeriodicOrbit swing_orbit(const SwingModel& m, const hybrid::SimulatorOptions& simulator, double tolerance) {
+analysis::PeriodicOrbit swing_orbit(const SwingModel& m, const hybrid::SimulatorOptions& simulator,
+                                    double tolerance) {
   const analysis::PoincareOptions po = swing_map_options(simulator);
   hybrid::Simulator sim(m.plain, po.simulator);
   const hybrid::SimulationResult r = sim.run(slip::kSwingSingle, 0.0, m.reference_start, 20.0);
@@ -226,7 +241,8 @@ SwingStudyResult run_swing_study(const SwingStudyInput& in, const VisserOptions&
   // Closed-loop periodic orbit on the lift-off section, Newton from the state after 6 steps.
   const hybrid::SimulatorOptions orbit_solver = solvers.options("swing orbit");
   r.orbit = swing_orbit(m, orbit_solver);
-  if (r.orbit.reason.rfind("fewer than 6 steps", 0) == 0) throw std::runtime_error(m.title + ": " + r.orbit.reason);
+  if (r.orbit.reason.rfind("fewer than 6 steps", 0) == 0)
+    throw std::runtime_error(m.title + ": " + r.orbit.reason);
   if (r.orbit.converged) {
     if (r.orbit.monodromy_other.size() > 0)
       r.fd_multipliers = analysis::floquet_analysis(r.orbit.monodromy_other).multipliers;
@@ -241,7 +257,8 @@ SwingStudyResult run_swing_study(const SwingStudyInput& in, const VisserOptions&
   r.on_orbit = m.walk(orbit_start, o.cot_steps, walk);
   r.from_reference = m.walk(m.reference_start, o.cot_steps, walk);
   if (r.on_orbit.ok && r.on_orbit.distance > 0.0)
-    r.cot_one_foot = r.on_orbit.abs_port_work / ((m.hip_mass + m.foot_mass) * m.gravity * r.on_orbit.distance);
+    r.cot_one_foot =
+        r.on_orbit.abs_port_work / ((m.hip_mass + m.foot_mass) * m.gravity * r.on_orbit.distance);
 
   // The scenario's start, simulated with dense output for the figures and the audit.
   {
@@ -275,9 +292,10 @@ SwingStudyResult run_swing_study(const SwingStudyInput& in, const VisserOptions&
     sl.height_star = h;
     sl.speed_star = v;
     sl.hip_mass = m.hip_mass;
-    const analysis::PoincareOptions po = swing_map_options(solvers.options("swing basin", o.swing_basin_tolerances));
-    sl.result = analysis::basin_of_attraction(analysis::make_map_factory(m.plain, swing_section(), po), r.orbit,
-                                              g.basin_options());
+    const analysis::PoincareOptions po =
+        swing_map_options(solvers.options("swing basin", o.swing_basin_tolerances));
+    sl.result = analysis::basin_of_attraction(analysis::make_map_factory(m.plain, swing_section(), po),
+                                              r.orbit, g.basin_options());
     r.basin = std::move(sl);
   }
 

@@ -21,11 +21,15 @@ struct SwingModel {
   int single_dim = 0;
   double total_mass = 0.0, gravity = 0.0, stiffness = 0.0, hip_mass = 0.0, foot_mass = 0.0;
   models::slip::HipReference reference;
-  std::function<models::slip::WalkResult(const hybrid::Vector& x0, int steps, const hybrid::SimulatorOptions&)> walk;
+  std::function<models::slip::WalkResult(const hybrid::Vector& x0, int steps,
+                                         const hybrid::SimulatorOptions&)>
+      walk;
   std::function<hybrid::Vector(std::string_view mode, const hybrid::Vector& x)> errors;
-  std::function<Eigen::Vector2d(std::string_view mode, const hybrid::Vector& x)> stiffness_of;  // k1, k2 (NaN)
+  std::function<Eigen::Vector2d(std::string_view mode, const hybrid::Vector& x)>
+      stiffness_of;  // k1, k2 (NaN)
   std::function<double(std::string_view mode, const hybrid::Vector& x)> energy;
-  std::function<hybrid::Vector(const hybrid::Vector& double_support)> lift_off;  // the lift-off map (no audit)
+  std::function<hybrid::Vector(const hybrid::Vector& double_support)>
+      lift_off;  // the lift-off map (no audit)
   // Walk over a single step of height dz from reference_start: steps, tolerance, settings.
   std::function<models::slip::SwingStepResponse(double dz, int steps, double tolerance,
                                                 const hybrid::SimulatorOptions&)>

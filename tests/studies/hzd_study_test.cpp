@@ -2,12 +2,13 @@
 // full model's dominant Floquet multiplier against the closed form δ0² (Bauer2016 eq. (61)) and
 // its fixed point against L1* (eq. (60)) — two independent methods — and the scenario's
 // [solver] settings reaching every simulation of the study.
+#include "stride/studies/hzd_study.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stride/models/registry.hpp"
-#include "stride/studies/hzd_study.hpp"
 #include "stride/studies/study_options.hpp"
 
 namespace {

@@ -1,12 +1,13 @@
 // The stability pipeline of studies/stability.hpp on the rimless wheel, against its closed forms:
 // fixed point ω⁻* = sqrt(4 (g/l) sin α sin γ) / sin(2α), multiplier cos²(2α), and the basin's
 // lower end along ω⁻ where the wheel just gets over the top after an impact.
+#include "stride/studies/stability.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stride/models/classic/rimless_wheel.hpp"
-#include "stride/studies/stability.hpp"
 
 namespace {
 

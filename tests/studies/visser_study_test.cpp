@@ -2,13 +2,14 @@
 // rest on, checked against their sources — the paper's speed (Visser et al. Sec. VI), the
 // port-Hamiltonian energy balance (an identity, to the integration error), Propositions 1-2
 // (|λ| < 1), and the scenario's [solver] settings reaching every simulation.
+#include "stride/studies/visser_study.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stride/models/registry.hpp"
 #include "stride/models/slip/slip_registry.hpp"
-#include "stride/studies/visser_study.hpp"
 
 namespace {
 
@@ -57,7 +58,7 @@ TEST(VisserStudy, VslipWalksAtTheReferenceSpeedAndIsStable) {
   const studies::VslipStudyResult r = studies::run_vslip_study(vslip_input(), o);
   ASSERT_TRUE(r.nominal.completed) << r.nominal.status.message;
   EXPECT_NEAR(r.nominal.speed, 1.18, 0.02 * 1.18);  // Visser Sec. VI, the claim's tolerance
-  EXPECT_LT(r.nominal.audit_error, 1e-6);            // H(t) − H(0) = ∫⟨u|y⟩dt
+  EXPECT_LT(r.nominal.audit_error, 1e-6);           // H(t) − H(0) = ∫⟨u|y⟩dt
   ASSERT_TRUE(r.orbit.orbit.converged) << r.orbit.orbit.reason;
   EXPECT_LT(r.orbit.radius_variational, 1.0);  // Proposition 1
   EXPECT_NEAR(r.orbit.radius_fd, r.orbit.radius_variational, 1e-3);

@@ -26,8 +26,8 @@ namespace stride::studies {
 
 /// Validated input of run_hzd_study.
 struct HzdStudyOptions {
-  std::string scenario;  ///< name of the scenario (for the claims)
-  std::string robot;     ///< "bauer" or "rabbit" (claim ids hzd.<robot>.*)
+  std::string scenario;             ///< name of the scenario (for the claims)
+  std::string robot;                ///< "bauer" or "rabbit" (claim ids hzd.<robot>.*)
   models::hzd::WalkerModel model;   ///< the walker and its gait design
   double omega = 20.0;              ///< PD gain parameter of the model [rad/s] (for the notes)
   double zeta = 1.0;                ///< damping ratio of the PD gains
@@ -35,14 +35,14 @@ struct HzdStudyOptions {
   /// Deviations from `solver` (0: the scenario's): the orbit, its monodromy, the gain sweep and
   /// the contact check along the orbit; and the basin samples.
   ToleranceOverride orbit_tolerances, basin_tolerances;
-  double orbit_newton_tolerance = 1e-10;  ///< Newton's tolerance on the chart residual
-  int basin_points = 81;          ///< L1⁻ values on the line
-  double basin_lower = 1.5;       ///< line from basin_lower · L1* ...
-  double basin_upper = 0.45;      ///< ... to basin_upper · L1* (L1* < 0)
-  int basin_steps = 60;           ///< returns per sample at most
-  double basin_tolerance = 1e-4;  ///< converged when |L1 − L1*| ≤ this · |L1*|
+  double orbit_newton_tolerance = 1e-10;              ///< Newton's tolerance on the chart residual
+  int basin_points = 81;                              ///< L1⁻ values on the line
+  double basin_lower = 1.5;                           ///< line from basin_lower · L1* ...
+  double basin_upper = 0.45;                          ///< ... to basin_upper · L1* (L1* < 0)
+  int basin_steps = 60;                               ///< returns per sample at most
+  double basin_tolerance = 1e-4;                      ///< converged when |L1 − L1*| ≤ this · |L1*|
   std::vector<double> gain_omegas{10.0, 20.0, 40.0};  ///< ω of the transverse-multiplier sweep
-  int threads = 0;                ///< 0: all cores
+  int threads = 0;                                    ///< 0: all cores
   /// A run of the walker to check for contact violations (the scenario's), sampled every
   /// `run_sample_dt` seconds; may be null.
   const hybrid::SimulationResult* run = nullptr;
@@ -76,17 +76,18 @@ struct HzdGainRow {
 
 /// Everything the study computed.
 struct HzdStudyResult {
-  models::hzd::HzdSummary trapezoidal;  ///< closed form, Bauer2016 Table 2's n_θ = 401 rule
-  models::hzd::HzdSummary adaptive;     ///< closed form, adaptive Gauss–Kronrod
-  double l1_star = 0.0;                 ///< adaptive L1* [kg m²/s]
-  analysis::PeriodicOrbit orbit;        ///< full model, both monodromy methods
+  models::hzd::HzdSummary trapezoidal;    ///< closed form, Bauer2016 Table 2's n_θ = 401 rule
+  models::hzd::HzdSummary adaptive;       ///< closed form, adaptive Gauss–Kronrod
+  double l1_star = 0.0;                   ///< adaptive L1* [kg m²/s]
+  analysis::PeriodicOrbit orbit;          ///< full model, both monodromy methods
   std::optional<double> full_l1;          ///< L1 at the full model's fixed point
   std::optional<double> full_multiplier;  ///< dominant multiplier, variational
   std::optional<double> fd_multiplier;    ///< dominant multiplier, finite differences
   Eigen::VectorXcd fd_eigenvalues;        ///< of the finite-difference monodromy, by |λ| descending
   std::vector<HzdGainRow> gains;
-  std::optional<std::vector<models::multibody::ContactViolation>> orbit_violations;  ///< empty optional: no orbit
-  std::optional<std::vector<models::multibody::ContactViolation>> run_violations;    ///< empty optional: no run
+  std::optional<std::vector<models::multibody::ContactViolation>>
+      orbit_violations;  ///< empty optional: no orbit
+  std::optional<std::vector<models::multibody::ContactViolation>> run_violations;  ///< empty optional: no run
   std::vector<HzdBasinSample> basin;
   std::optional<double> basin_lo, basin_hi;  ///< the converged run of grid points around L1*
   std::optional<double> basin_rel;           ///< (basin_hi − basin_lo) / |L1*|

@@ -68,7 +68,8 @@ struct GaitFamilyPoint {
 /// Sweeps the system energy: at each E the main-family symmetric gait (find_passive_gait), its
 /// speed D/T, step length, step time and Floquet multipliers by both monodromy methods (with
 /// the search's simulator settings).
-std::vector<GaitFamilyPoint> passive_gait_family(const SlipParams& params, const std::vector<double>& energies,
+std::vector<GaitFamilyPoint> passive_gait_family(const SlipParams& params,
+                                                 const std::vector<double>& energies,
                                                  const models::slip::GaitSearchOptions& search = {});
 
 /// The closed-loop V-SLIP (wrapped, not audited) and its touchdown-section map.
@@ -87,9 +88,10 @@ struct VslipOrbit {
 };
 
 /// See VslipOrbit; Newton to `tolerance` (chart infinity norm).
-VslipOrbit vslip_periodic_orbit(const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
-                                const hybrid::SimulatorOptions& simulator = models::slip::vslip_simulator_options(),
-                                double tolerance = 1e-9);
+VslipOrbit vslip_periodic_orbit(
+    const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
+    const hybrid::SimulatorOptions& simulator = models::slip::vslip_simulator_options(),
+    double tolerance = 1e-9);
 
 /// Mid-stance section of the passive SLIP: ξ = 0 rising in "single"; chart (q2, p1, p2) (ξ
 /// dropped), so chart axes 0 and 1 are the hip height and the horizontal momentum m_h q̇1.
@@ -115,18 +117,21 @@ struct SliceGrid {
 /// The slice of the passive gait on the mid-stance section. The passive SLIP conserves energy,
 /// so a sample off the orbit's level cannot converge to it: "not converged" (survived max_steps
 /// returns) versus "fell" is the meaningful split there.
-analysis::BasinResult passive_basin_slice(const SlipParams& params, const PassiveGait& gait, const SliceGrid& grid,
-                                          const hybrid::SimulatorOptions& simulator);
+analysis::BasinResult passive_basin_slice(const SlipParams& params, const PassiveGait& gait,
+                                          const SliceGrid& grid, const hybrid::SimulatorOptions& simulator);
 
 /// The periodic orbit of the closed-loop V-SLIP (wrapped) on its mid-stance section, found by
 /// Newton from the reference's mid-stance state to `tolerance`. \throws std::runtime_error if
 /// Newton does not converge.
-analysis::PeriodicOrbit vslip_midstance_orbit(const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
-                                              const hybrid::SimulatorOptions& simulator, double tolerance = 1e-8);
+analysis::PeriodicOrbit vslip_midstance_orbit(const SlipParams& params,
+                                              std::shared_ptr<const ReferenceGait> reference,
+                                              const hybrid::SimulatorOptions& simulator,
+                                              double tolerance = 1e-8);
 
 /// The slice of the closed-loop V-SLIP around `orbit` (vslip_midstance_orbit) on the mid-stance
 /// section.
-analysis::BasinResult vslip_basin_slice(const SlipParams& params, std::shared_ptr<const ReferenceGait> reference,
+analysis::BasinResult vslip_basin_slice(const SlipParams& params,
+                                        std::shared_ptr<const ReferenceGait> reference,
                                         const analysis::PeriodicOrbit& orbit, const SliceGrid& grid,
                                         const hybrid::SimulatorOptions& simulator);
 

@@ -36,7 +36,8 @@ class SolverLog {
  public:
   explicit SolverLog(hybrid::SimulatorOptions base) : base_(std::move(base)) {}
   /// The settings for `purpose`: the base with `override_tolerances` applied (if set).
-  hybrid::SimulatorOptions options(const std::string& purpose, const ToleranceOverride& override_tolerances = {});
+  hybrid::SimulatorOptions options(const std::string& purpose,
+                                   const ToleranceOverride& override_tolerances = {});
   [[nodiscard]] const std::vector<SolverUse>& uses() const { return uses_; }
   [[nodiscard]] const hybrid::SimulatorOptions& base() const { return base_; }
 

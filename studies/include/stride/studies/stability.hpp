@@ -19,8 +19,8 @@ namespace stride::studies {
 
 /// Settings of the pipeline.
 struct StabilityOptions {
-  analysis::PoincareOptions poincare;  ///< the map (its simulator settings are the scenario's)
-  analysis::OrbitOptions orbit;        ///< Newton; both_methods is forced on
+  analysis::PoincareOptions poincare;           ///< the map (its simulator settings are the scenario's)
+  analysis::OrbitOptions orbit;                 ///< Newton; both_methods is forced on
   std::optional<analysis::BasinOptions> basin;  ///< sample the basin when set
 };
 
@@ -44,7 +44,8 @@ struct StabilityResult {
 /// Runs the pipeline from `guess` (a full state of the section's mode). Never throws for a
 /// failed analysis (the reasons go into `error` / `basin_error`).
 /// \throws std::invalid_argument when the section or the options do not fit the system (misuse).
-StabilityResult analyse_stability(std::shared_ptr<const hybrid::HybridSystem> system, const analysis::Section& section,
-                                  const hybrid::Vector& guess, const StabilityOptions& options);
+StabilityResult analyse_stability(std::shared_ptr<const hybrid::HybridSystem> system,
+                                  const analysis::Section& section, const hybrid::Vector& guess,
+                                  const StabilityOptions& options);
 
 }  // namespace stride::studies

@@ -22,7 +22,8 @@ std::string format_optional(std::optional<double> value, int digits);
 
 /// "a, b±ci, ..." of complex numbers with 4 significant digits, from index `first`; an imaginary
 /// part is shown when its modulus exceeds `imaginary_floor`. "—" when nothing is listed.
-std::string complex_list(const Eigen::VectorXcd& values, Eigen::Index first = 0, double imaginary_floor = 0.0);
+std::string complex_list(const Eigen::VectorXcd& values, Eigen::Index first = 0,
+                         double imaginary_floor = 0.0);
 
 /// `text` with every line break (and other control character) replaced by a space.
 std::string one_line(std::string_view text);

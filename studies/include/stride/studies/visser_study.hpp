@@ -45,14 +45,14 @@ struct VisserOptions {
   // Passive gait family (V-SLIP section).
   double family_energy_lo = 146.0, family_energy_hi = 157.0;  ///< [J]
   int family_points = 12;
-  int boundary_iterations = 10;  ///< bisection halvings of the stability boundary
+  int boundary_iterations = 10;       ///< bisection halvings of the stability boundary
   ToleranceOverride gait_tolerances;  ///< passive gaits: family, multipliers, energy conservation
   // Walks.
-  int cot_steps = 10;          ///< steps of the speed / cost-of-transport walks
-  int compare_harmonics = 6;   ///< the coarser reference fit compared with
-  int figure_steps = 8;        ///< V-SLIP steps from the scenario's start for the figure
-  int figure_samples = 200;    ///< samples per step in the figures
-  int passive_steps = 20;      ///< steps of the passive energy-conservation run
+  int cot_steps = 10;         ///< steps of the speed / cost-of-transport walks
+  int compare_harmonics = 6;  ///< the coarser reference fit compared with
+  int figure_steps = 8;       ///< V-SLIP steps from the scenario's start for the figure
+  int figure_samples = 200;   ///< samples per step in the figures
+  int passive_steps = 20;     ///< steps of the passive energy-conservation run
   // Rough terrain.
   int terrain_steps = 12;
   double terrain_tolerance = 1e-5;        ///< V-SLIP: recovered when max |h1| < this [m]
@@ -60,20 +60,20 @@ struct VisserOptions {
   // Basin slices at mid-stance (V-SLIP section).
   int basin_resolution = 11;
   double basin_height_lo = 0.888, basin_height_hi = 0.999;  ///< [m]
-  double basin_speed_lo = 0.2, basin_speed_hi = 2.0;         ///< [m/s]
+  double basin_speed_lo = 0.2, basin_speed_hi = 2.0;        ///< [m/s]
   int basin_steps_passive = 20, basin_steps = 30;
   double basin_tolerance = 1e-5;
   ToleranceOverride basin_passive_tolerances, basin_tolerances;
   // Basin slice at lift-off (swing-leg section).
   int swing_basin_resolution = 7;
-  double swing_basin_height = 0.02;  ///< ± around the orbit [m]
+  double swing_basin_height = 0.02;                               ///< ± around the orbit [m]
   double swing_basin_speed_lo = 0.8, swing_basin_speed_hi = 1.2;  ///< factors on the orbit's speed
   int swing_basin_steps = 20;
   ToleranceOverride swing_basin_tolerances;
   // Sweeps of the swing-leg section (issue 9 item 7).
   std::vector<double> swing_time_sweep{0.30, 0.35, 0.407, 0.45, 0.50, 0.55, 0.60};  ///< T_swing [s]
   std::vector<double> swing_velocity_sweep{-1.0, -0.5, 0.0, 0.5, 1.0};  ///< factors on q̇3 after lift-off
-  int threads = 0;  ///< 0: all cores
+  int threads = 0;                                                      ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.
   void validate() const;
   /// The same checks (every option is a setting), for symmetry with HzdStudyOptions.
@@ -159,7 +159,7 @@ struct SwingStudyInput {
 /// One walk of a sweep: a changed setting and what the walk on the new closed-loop orbit (or, if
 /// none is found, from the reference's lift-off) gave.
 struct SweepRow {
-  double setting = 0.0;  ///< T_swing [s] or the lift-off swing-velocity factor
+  double setting = 0.0;         ///< T_swing [s] or the lift-off swing-velocity factor
   double swing_velocity = 0.0;  ///< q̇3 just after the lift-off of the orbit's walk [rad/s]
   bool on_orbit = false;        ///< the walk starts on the closed-loop orbit
   models::slip::WalkResult walk;
@@ -186,7 +186,7 @@ struct SwingStudyResult {
   Eigen::VectorXcd fd_multipliers;
   std::optional<double> radius_variational, radius_fd;
   models::slip::WalkResult on_orbit, from_reference;
-  double cot_one_foot = 0.0;  ///< cost of transport with m = m_h + m_f (the paper's wording)
+  double cot_one_foot = 0.0;            ///< cost of transport with m = m_h + m_f (the paper's wording)
   hybrid::SimulationResult figure_run;  ///< the scenario's start, audited, dense output
   SwingFigure figure;
   std::optional<double> scenario_audit;

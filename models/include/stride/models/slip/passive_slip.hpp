@@ -3,19 +3,18 @@
 /// The passive bipedal SLIP walker (Geyer, Seyfarth & Blickhan 2006; Visser et al. Sec. II,
 /// eqs. (1)–(4)) as a Stride hybrid system, and its natural symmetric walking gaits.
 
-#include "stride/models/slip/names.hpp"
 #include <string>
 #include <vector>
 
 #include "stride/hybrid/hybrid_system.hpp"
 #include "stride/hybrid/simulator.hpp"
+#include "stride/models/slip/names.hpp"
 #include "stride/models/slip/slip_params.hpp"
 
 namespace stride::models::slip {
 
 using hybrid::Matrix;
 using hybrid::Vector;
-
 
 /// The bipedal SLIP of Visser et al. Sec. II: a point mass m_h at the hip q = (q1, q2) on two
 /// massless springs (k0, L0), Hamiltonian H = |p|²/(2 m_h) + m_h g q2 + Σ ½ k0 (L0 − L_i)²

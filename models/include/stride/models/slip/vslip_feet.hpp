@@ -321,9 +321,9 @@ hybrid::SimulatorOptions swing_step_simulator_options();
 /// The model with feet over ground_step(edge, height), the edge `edge_steps` step lengths ahead of
 /// the stance foot c of `x0` (9 entries, just after a lift-off; 3.5: between two footholds of the
 /// reference's gait); see SwingStepResponse.
-SwingStepResponse vslip_feet_step_response(const VslipFeetParams& params, const HipReference& reference,
-                                           const Eigen::VectorXd& x0, double height, int steps = 12,
-                                           double edge_steps = 3.5, double tolerance = 1e-4,
-                                           const hybrid::SimulatorOptions& simulator = swing_step_simulator_options());
+SwingStepResponse vslip_feet_step_response(
+    const VslipFeetParams& params, const HipReference& reference, const Eigen::VectorXd& x0, double height,
+    int steps = 12, double edge_steps = 3.5, double tolerance = 1e-4,
+    const hybrid::SimulatorOptions& simulator = swing_step_simulator_options());
 
 }  // namespace stride::models::slip

@@ -105,10 +105,10 @@ Eigen::Vector4d knees_errors(const VslipKneesParams& params, const HipReference&
 
 /// The model with knees over ground_step(edge, height), the edge `edge_steps` step lengths ahead of
 /// the stance foot c of `x0` (12 entries, just after a lift-off); see SwingStepResponse.
-SwingStepResponse vslip_knees_step_response(const VslipKneesParams& params, const HipReference& reference,
-                                            const Eigen::VectorXd& x0, double height, int steps = 12,
-                                            double edge_steps = 3.5, double tolerance = 1e-4,
-                                            const hybrid::SimulatorOptions& simulator = swing_step_simulator_options());
+SwingStepResponse vslip_knees_step_response(
+    const VslipKneesParams& params, const HipReference& reference, const Eigen::VectorXd& x0, double height,
+    int steps = 12, double edge_steps = 3.5, double tolerance = 1e-4,
+    const hybrid::SimulatorOptions& simulator = swing_step_simulator_options());
 
 /// Average speed, cost of transport and energy audit over `steps` steps from the single-support
 /// state `x0` (12 entries, just after a lift-off).
