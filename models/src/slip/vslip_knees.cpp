@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "size_check.hpp"
 #include "stride/hybrid/autodiff.hpp"
 
 namespace stride::models::slip {
@@ -21,13 +22,7 @@ constexpr double kHalfPi = std::numbers::pi / 2.0;
 constexpr double kMask = 10.0;  // [m/rad²], touchdown-guard mask of the rear half of the swing
 constexpr int kN = kKneesSingleSupportDim;
 
-void check_size(const char* what, Eigen::Index got, Eigen::Index a, Eigen::Index b) {
-  if (got != a && got != b) {
-    std::ostringstream msg;
-    msg << what << ": expected " << a << " or " << b << " entries, got " << got;
-    throw std::invalid_argument(msg.str());
-  }
-}
+using detail::check_size;
 
 /// Foot Jacobian ∂(s1, s2)/∂q of eq. (16).
 template <class T>
