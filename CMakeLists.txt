@@ -22,6 +22,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
 find_package(Boost 1.70 REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
 
 # Warnings for Stride's own targets (third-party headers come in as SYSTEM includes).
 # -Wno-restrict: GCC 12 false positive on string concatenation (GCC bug 105329).

@@ -3,6 +3,7 @@ add_library(stride_analysis
   src/basin_checkpoint.cpp
   src/continuation.cpp
   src/kinsol_orbit.cpp
+  src/nonlinear_program.cpp
   src/parallel.cpp
   src/periodic_orbit.cpp
   src/poincare.cpp
@@ -14,7 +15,7 @@ target_include_directories(stride_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(stride_analysis PUBLIC stride_hybrid
-  PRIVATE stride_warnings SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+  PRIVATE stride_warnings SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense NLopt::nlopt)
 install(TARGETS stride_analysis EXPORT StrideTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -26,6 +26,7 @@ add_executable(stride_cli
   scenario_toml.cpp
   stability.cpp
   study.cpp
+  render_bauer.cpp
   render_hzd.cpp
   render_swing.cpp
   render_vslip.cpp

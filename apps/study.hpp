@@ -16,6 +16,7 @@
 #include "claims.hpp"
 #include "run.hpp"
 #include "stride/models/parameters.hpp"
+#include "stride/studies/bauer_study.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/solver.hpp"
 #include "stride/studies/text.hpp"
@@ -93,6 +94,9 @@ StudyOutput run_study(const StudyContext& context);
 
 /// The HZD cross-check study and its renderer (render_hzd.cpp).
 StudyInfo hzd_study_info();
+StudyInfo bauer_study_info();
+StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStudyOptions& options,
+                               const studies::BauerStudyResult& result);
 StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOptions& options,
                              const studies::HzdStudyResult& result);
 

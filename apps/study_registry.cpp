@@ -63,6 +63,25 @@ StudyInfo hzd_study_info() {
   return info;
 }
 
+StudyInfo bauer_study_info() {
+  StudyInfo info = describe(
+      "bauer2016",
+      "Bauer2016 reproduction: optimal HZD gaits from 0.3 to 2.3 m/s without and with the ls_ls coupling, "
+      "energies, stability and basins verified on the full model",
+      "hzd.bauer", [](std::string_view model) { return model == "hzd.bauer"; }, studies::bauer_study_schema());
+  info.run = [](const StudyContext& ctx, const models::ParameterSet& values) {
+    const auto start = std::chrono::steady_clock::now();
+    const Scenario& sc = ctx.run.scenario;
+    studies::BauerStudyOptions o = studies::bauer_study_schema().read(values);
+    o.scenario = sc.name;
+    o.verification.solver = sc.options;
+    StudyOutput out = render_bauer_study(ctx, o, studies::run_bauer_study(o));
+    out.summary += ", " + seconds_since(start);
+    return out;
+  };
+  return info;
+}
+
 StudyInfo visser_study_info() {
   StudyInfo info = describe(
       "visser",

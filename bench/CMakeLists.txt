@@ -39,3 +39,8 @@ target_link_libraries(bench_hzd PRIVATE stride_analysis stride_models benchmark:
 add_executable(bench_vslip_feet vslip_feet_bench.cpp)
 target_link_libraries(bench_vslip_feet PRIVATE stride_analysis stride_models benchmark::benchmark
                       nlohmann_json::nlohmann_json stride_warnings)
+
+# bench_bauer: the Bauer2016 trajectory optimization: one objective, one exact gradient against
+# forward differences, and one warm-started SLSQP optimization at 1.0 m/s (n_α = 21, n_θ = 401).
+add_executable(bench_bauer bauer_optimization_bench.cpp)
+target_link_libraries(bench_bauer PRIVATE stride_studies stride_models benchmark::benchmark stride_warnings)

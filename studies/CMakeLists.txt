@@ -8,6 +8,8 @@ add_library(stride_studies
   src/stability.cpp
   src/slip_analysis.cpp
   src/hzd_study.cpp
+  src/bauer_study.cpp
+  src/bauer_claims.cpp
   src/visser_vslip.cpp
   src/visser_swing.cpp
   src/visser_sweeps.cpp

@@ -6,6 +6,7 @@
 /// <name>_atol (0: the scenario's [solver]).
 
 #include "stride/models/parameters.hpp"
+#include "stride/studies/bauer_study.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/visser_study.hpp"
 
@@ -14,6 +15,10 @@ namespace stride::studies {
 /// [study] name = "hzd": basin_points, basin_lower, basin_upper, basin_steps, basin_tolerance,
 /// orbit_rtol/atol, basin_rtol/atol, orbit_newton_tolerance, threads.
 const models::ParameterSchema<HzdStudyOptions>& hzd_study_schema();
+
+/// [study] name = "bauer2016": degree, n_theta, start_speed, max_evaluations, ftol_rel, xtol_rel,
+/// constraint_tolerance, cross_starts, verify, basin, basin_steps, edge_tolerance, threads.
+const models::ParameterSchema<BauerStudyOptions>& bauer_study_schema();
 
 /// [study] name = "visser": every scalar of VisserOptions.
 const models::ParameterSchema<VisserOptions>& visser_study_schema();

@@ -1,0 +1,114 @@
+#pragma once
+/// \file bauer_study.hpp
+/// The Bauer2016 reproduction (Secs. 3.1, 4.1, 4.4): optimal HZD gaits of the 80 kg 5-link robot
+/// from 0.3 to 2.3 m/s without elastic coupling and with the linear shank–shank coupling ls_ls at
+/// the paper's optimum (k = 2250 N m/rad, i = 0.364), each gait found by SLSQP with exact
+/// gradients (models/bauer/gait_problem.hpp, analysis/nonlinear_program.hpp), warm-started from
+/// the neighbouring speed, then verified on the full 10-state model (fixed point, all
+/// multipliers, contact conditions along the orbit, basin edges by bisection).
+///
+/// Claims (ids bauer.<config>.*, tolerances fixed here before any comparison; Sec. 4.1 numbers
+/// of the paper): the mean c̄_T and ē_stat over the 10 midpoints 0.4 … 2.2 m/s (eq. (74)), the
+/// savings, step length, trunk inclination and sway, knee braking range, the energy shares at
+/// 2.3 m/s, f_SM0 (eq. (81)) and f_DS/f_SM0, δ0² < 1 at every speed (full model), and the minimum
+/// relative basin size with coupling.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stride/analysis/nonlinear_program.hpp"
+#include "stride/models/bauer/gait_problem.hpp"
+#include "stride/studies/claim.hpp"
+#include "stride/studies/hzd_verification.hpp"
+#include "stride/studies/solver.hpp"
+
+namespace stride::studies {
+
+/// One robot of the study: a claim-id prefix and its couplings.
+struct BauerConfiguration {
+  std::string id;     ///< "noec", "lsls", ...
+  std::string label;  ///< for people: "without coupling", "ls_ls k=2250 i=0.364"
+  models::bauer::CouplingSet couplings;
+};
+
+/// The two robots of Bauer2016 Sec. 4.1.
+std::vector<BauerConfiguration> bauer_paper_configurations();
+/// 0.3, 0.4, 0.6, …, 2.2, 2.3 m/s: the 10 midpoints of eq. (74), the ends of the range, and
+/// 1.3 m/s (the middle speed of the stick figures, Figs. 7 and 13).
+std::vector<double> bauer_paper_speeds();
+
+/// Validated input of run_bauer_study.
+struct BauerStudyOptions {
+  std::string scenario = "bauer2016";
+  std::vector<BauerConfiguration> configurations = bauer_paper_configurations();
+  std::vector<double> speeds = bauer_paper_speeds();  ///< [m/s], increasing
+  double start_speed = 1.0;  ///< the chain starts at the listed speed nearest this, from the test gait
+  int degree = 21;           ///< n_α (Table 1)
+  int n_theta = 401;         ///< n_θ (Table 2)
+  analysis::NlpOptions nlp;  ///< SLSQP stopping rules
+  /// Extra starts per speed: the neighbouring optimum of the OTHER configurations (multi-start);
+  /// the best feasible result is kept and the others are recorded.
+  bool cross_starts = true;
+  bool verify = true;                  ///< full-model verification of every optimized gait
+  HzdVerificationOptions verification; ///< its settings
+  int threads = 0;                     ///< 0: all cores
+  /// \throws std::invalid_argument naming the offending option.
+  void validate() const;
+  /// validate() (every option is a setting; kept for the study registry).
+  void validate_settings() const { validate(); }
+};
+
+/// The optimized gait at one speed and everything derived from it.
+struct BauerSpeedResult {
+  double speed = 0;                ///< target v̄ [m/s]
+  analysis::NlpResult nlp;         ///< the kept solve
+  std::string start;               ///< where its start came from ("test gait", "warm 1.2 m/s", ...)
+  int solves = 0;                  ///< solves tried at this speed (multi-start)
+  double seconds = 0;              ///< wall time of the solves [s]
+  bool feasible = false;           ///< the solve is usable and the cycle exists
+  models::bauer::GaitValues gait;  ///< the limit cycle (n_θ samples)
+  // Derived, Bauer2016 Sec. 4.1 (angles in degrees):
+  double trunk_max_deg = 0;   ///< max forward trunk inclination −q5 over the step
+  double trunk_sway_deg = 0;  ///< max q5 − min q5
+  double knee_brake_deg = 0;  ///< q3(θ⁺) − min q3 (stance knee braking range)
+  double f_sm0 = 0;           ///< swing-leg eigenfrequency, eq. (81) [Hz]
+  double f_ds = 0;            ///< double-step frequency 1/(2 T) [Hz]
+  double delta0_sq = 0;       ///< closed-form multiplier δ0² (eq. (61), n_θ trapezoid)
+  /// Stick-figure frames at 7 equidistant times of the step (Figs. 7, 13): stance foot, stance
+  /// knee, hip, head, swing knee, swing foot [m], stance foot at the origin.
+  std::vector<std::array<Eigen::Vector2d, 6>> frames;
+  std::optional<HzdVerification> verification;  ///< full model (when verify)
+};
+
+/// One robot over all speeds.
+struct BauerConfigurationResult {
+  BauerConfiguration configuration;
+  std::vector<BauerSpeedResult> speeds;  ///< in the order of the options' speeds
+  std::optional<double> ct_mean, estat_mean;  ///< over the midpoints 0.4 … 2.2 (eq. (74)); empty if one failed
+  [[nodiscard]] const BauerSpeedResult* at(double speed) const;
+};
+
+/// Everything the study computed.
+struct BauerStudyResult {
+  std::vector<BauerConfigurationResult> configurations;
+  std::vector<Claim> claims;
+  std::vector<SolverUse> solver_uses;
+  double seconds = 0;  ///< wall time of the whole study [s]
+  [[nodiscard]] const BauerConfigurationResult* find(const std::string& id) const;
+};
+
+/// Optimizes one gait from p0 (SLSQP) and evaluates the result.
+struct BauerGaitSolve {
+  analysis::NlpResult nlp;
+  models::bauer::GaitValues gait;
+  bool feasible = false;
+};
+BauerGaitSolve optimize_bauer_gait(const models::bauer::GaitProblem& problem, const Eigen::VectorXd& p0,
+                                   const analysis::NlpOptions& options);
+
+/// Runs the study. \throws std::invalid_argument for invalid options.
+BauerStudyResult run_bauer_study(const BauerStudyOptions& options);
+
+}  // namespace stride::studies

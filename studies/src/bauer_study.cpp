@@ -1,0 +1,321 @@
+#include "stride/studies/bauer_study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <stdexcept>
+
+#include "bauer_claims.hpp"
+#include "stride/analysis/parallel.hpp"
+#include "stride/models/bauer/swing_leg.hpp"
+#include "stride/models/hzd/test_gait.hpp"
+
+namespace stride::studies {
+
+using models::bauer::Coupling;
+using models::bauer::CouplingParameters;
+using models::bauer::CouplingSet;
+using models::bauer::GaitProblem;
+using models::bauer::GaitProblemSpec;
+using models::bauer::GaitValues;
+
+std::vector<BauerConfiguration> bauer_paper_configurations() {
+  BauerConfiguration noec{"noec", "without elastic coupling", {}};
+  BauerConfiguration lsls{"lsls", "linear shank-shank coupling ls_ls, k = 2250 N m/rad, i = 0.364", {}};
+  CouplingParameters c;
+  c.topology = Coupling::kShankShank;
+  c.stiffness = 2250.0;  // Bauer2016 Sec. 4.1 / Table 3
+  c.exponent = 1.0;
+  c.resting_angle = 0.0;
+  c.ratio = 0.364;
+  lsls.couplings.couplings.push_back(c);
+  return {noec, lsls};
+}
+
+std::vector<double> bauer_paper_speeds() {
+  std::vector<double> v{0.3};
+  for (int k = 0; k < 10; ++k) {
+    v.push_back(0.4 + 0.2 * k);  // midpoints of [0.3, 2.3], eq. (74)
+    if (k == 4) v.push_back(1.3);  // for the stick figures of Figs. 7, 13
+  }
+  v.push_back(2.3);
+  return v;
+}
+
+void BauerStudyOptions::validate() const {
+  if (configurations.empty()) throw std::invalid_argument("bauer study: no configurations");
+  if (speeds.empty()) throw std::invalid_argument("bauer study: no speeds");
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    if (!(speeds[i] > 0) || !std::isfinite(speeds[i]))
+      throw std::invalid_argument("bauer study: speeds must be positive, got " + std::to_string(speeds[i]));
+    if (i > 0 && !(speeds[i] > speeds[i - 1]))
+      throw std::invalid_argument("bauer study: speeds must be strictly increasing");
+  }
+  for (const auto& c : configurations) {
+    if (c.id.empty()) throw std::invalid_argument("bauer study: a configuration has no id");
+    c.couplings.validate();
+  }
+  if (!(start_speed > 0)) throw std::invalid_argument("bauer study: start_speed must be positive");
+  GaitProblemSpec spec;
+  spec.degree = degree;
+  spec.n_theta = n_theta;
+  spec.validate();
+  nlp.validate();
+  if (verify) verification.validate();
+  analysis::resolve_threads(threads);
+}
+
+const BauerSpeedResult* BauerConfigurationResult::at(double speed) const {
+  for (const auto& s : speeds)
+    if (std::abs(s.speed - speed) < 1e-9) return &s;
+  return nullptr;
+}
+
+const BauerConfigurationResult* BauerStudyResult::find(const std::string& id) const {
+  for (const auto& c : configurations)
+    if (c.configuration.id == id) return &c;
+  return nullptr;
+}
+
+BauerGaitSolve optimize_bauer_gait(const GaitProblem& problem, const Eigen::VectorXd& p0,
+                                   const analysis::NlpOptions& options) {
+  analysis::NonlinearProgram prog;
+  prog.num_variables = problem.num_parameters();
+  prog.num_inequality = problem.layout().num_inequality;
+  prog.num_equality = problem.layout().num_equality;
+  // Loose boxes that keep SLSQP's line search among sane postures: |α| ≤ 2.5 rad, θ⁻ ∈ [−1, −0.01].
+  prog.lower = Eigen::VectorXd::Constant(prog.num_variables, -2.5);
+  prog.upper = Eigen::VectorXd::Constant(prog.num_variables, 2.5);
+  prog.lower(prog.num_variables - 1) = -1.0;
+  prog.upper(prog.num_variables - 1) = -0.01;
+  prog.evaluate = [&problem](const Eigen::VectorXd& x, bool derivatives, analysis::NlpEvaluation& out) {
+    models::bauer::GaitProblemOutput o;
+    problem.evaluate(x, derivatives, o);
+    out.objective = o.objective;
+    out.inequality = std::move(o.inequality);
+    out.equality = std::move(o.equality);
+    if (derivatives) {
+      out.gradient = std::move(o.gradient);
+      out.inequality_jacobian = std::move(o.inequality_jacobian);
+      out.equality_jacobian = std::move(o.equality_jacobian);
+    }
+  };
+  const Eigen::VectorXd start = p0.cwiseMax(prog.lower).cwiseMin(prog.upper);
+  BauerGaitSolve s;
+  s.nlp = analysis::solve_nlp(prog, start, options);
+  try {
+    s.gait = problem.evaluate(s.nlp.x);
+    s.feasible = s.nlp.usable() && s.gait.cycle_exists;
+  } catch (const std::invalid_argument& e) {
+    s.nlp.message += std::string("; final point not evaluable: ") + e.what();
+    s.feasible = false;
+  }
+  return s;
+}
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// The hip stiffness of the swing-leg pendulum (eq. (81)): Bauer2016 Sec. 4.1 takes k_LJ = k_ls_ls
+// ("the coupling assumed to act directly at the hip"); lt_lt acts at the hip as it is.
+double hip_stiffness(const CouplingSet& c) {
+  double k = 0;
+  for (const auto& p : c.couplings)
+    if (p.topology == Coupling::kShankShank || p.topology == Coupling::kThighThigh) k += p.stiffness;
+  return k;
+}
+
+// Joint positions at 7 equidistant times (q interpolated linearly between samples).
+void stick_frames(const models::multibody::FiveLinkBiped& biped, BauerSpeedResult& r) {
+  using models::multibody::FiveLinkBiped;
+  const GaitValues& g = r.gait;
+  const auto& bp = biped.params();
+  const int n = static_cast<int>(g.time.size());
+  r.frames.clear();
+  for (int k = 0; k < 7; ++k) {
+    const double t = g.step_time * k / 6.0;
+    int i = 0;
+    while (i + 2 < n && g.time(i + 1) < t) ++i;
+    const double w = std::clamp((t - g.time(i)) / (g.time(i + 1) - g.time(i)), 0.0, 1.0);
+    const Eigen::Matrix<double, 5, 1> qb = (1 - w) * g.q.col(i) + w * g.q.col(i + 1);
+    const Eigen::VectorXd q = FiveLinkBiped::tree_from_bauer(qb);
+    const auto& tree = biped.stance();
+    auto at = [&](int body, double length) { return tree.point_position<double>(q, body, Eigen::Vector2d(length, 0)); };
+    r.frames.push_back({Eigen::Vector2d::Zero(), at(models::multibody::kStanceShank, bp.shank_length),
+                        at(models::multibody::kStanceThigh, bp.thigh_length),
+                        at(models::multibody::kTrunk, bp.trunk_length),
+                        at(models::multibody::kSwingThigh, bp.thigh_length),
+                        at(models::multibody::kSwingShank, bp.shank_length)});
+  }
+}
+
+void derive(const models::multibody::FiveLinkBiped& biped, const CouplingSet& couplings, BauerSpeedResult& r) {
+  const auto& params = biped.params();
+  stick_frames(biped, r);
+  const GaitValues& g = r.gait;
+  const Eigen::VectorXd q5 = g.q.row(4).transpose(), q3 = g.q.row(2).transpose();
+  r.trunk_max_deg = -q5.minCoeff() * kDeg;
+  r.trunk_sway_deg = (q5.maxCoeff() - q5.minCoeff()) * kDeg;
+  r.knee_brake_deg = (q3(0) - q3.minCoeff()) * kDeg;
+  // Time weights of the samples (trapezoid) for the averaged swing leg of eq. (81).
+  const int n = static_cast<int>(g.time.size());
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i + 1 < n; ++i) {
+    const double dt = g.time(i + 1) - g.time(i);
+    w(i) += 0.5 * dt;
+    w(i + 1) += 0.5 * dt;
+  }
+  const auto leg = models::bauer::average_swing_leg(params, g.q.row(3).transpose(), w);
+  r.f_sm0 = models::bauer::swing_leg_eigenfrequency(leg, params.gravity, hip_stiffness(couplings));
+  r.f_ds = 1.0 / (2.0 * g.step_time);
+  r.delta0_sq = g.delta0 * g.delta0;
+}
+
+struct Slot {
+  Eigen::VectorXd p;  // optimum (empty: none)
+  BauerSpeedResult result;
+};
+
+GaitProblem make_problem(const BauerStudyOptions& o, const BauerConfiguration& c, double speed,
+                         const std::shared_ptr<const models::multibody::FiveLinkBiped>& biped) {
+  GaitProblemSpec spec;
+  spec.biped = biped;
+  spec.couplings = c.couplings;
+  spec.degree = o.degree;
+  spec.n_theta = o.n_theta;
+  spec.target_speed = speed;
+  return GaitProblem(spec);
+}
+
+// Solves at one speed from each start and keeps the best feasible (lowest c_T) result.
+void solve_speed(const BauerStudyOptions& o, const BauerConfiguration& c,
+                 const std::shared_ptr<const models::multibody::FiveLinkBiped>& biped, double speed,
+                 const std::vector<std::pair<std::string, Eigen::VectorXd>>& starts, Slot& slot) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const GaitProblem problem = make_problem(o, c, speed, biped);
+  bool have = slot.result.solves > 0;
+  for (const auto& [label, p0] : starts) {
+    if (p0.size() != problem.num_parameters()) continue;
+    BauerGaitSolve s = optimize_bauer_gait(problem, p0, o.nlp);
+    ++slot.result.solves;
+    const bool better = !have || (s.feasible && (!slot.result.feasible || s.gait.energies.c_t < slot.result.gait.energies.c_t));
+    if (better) {
+      slot.p = s.nlp.x;
+      slot.result.nlp = std::move(s.nlp);
+      slot.result.gait = std::move(s.gait);
+      slot.result.feasible = s.feasible;
+      slot.result.start = label;
+      have = true;
+    }
+  }
+  slot.result.speed = speed;
+  slot.result.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string warm_label(double v) { return "warm start from " + std::to_string(v).substr(0, 4) + " m/s"; }
+
+}  // namespace
+
+BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
+  o.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto biped = std::make_shared<const models::multibody::FiveLinkBiped>();
+  const int nc = static_cast<int>(o.configurations.size());
+  const int ns = static_cast<int>(o.speeds.size());
+  int first = 0;
+  for (int i = 1; i < ns; ++i)
+    if (std::abs(o.speeds[i] - o.start_speed) < std::abs(o.speeds[first] - o.start_speed)) first = i;
+  std::vector<std::vector<Slot>> slots(static_cast<std::size_t>(nc), std::vector<Slot>(static_cast<std::size_t>(ns)));
+
+  // The start: the shipped hand-built test gait (test_gait.hpp) with its lean solved for the first speed.
+  auto robot = models::hzd::bauer_test_gait();
+  robot.target_speed = o.speeds[first];
+  const models::hzd::TestGaitDesign design = models::hzd::design_test_gait(robot);
+  if (!design.converged || !design.checks.feasible())
+    throw std::runtime_error("bauer study: the test gait has no feasible orbit at " + std::to_string(o.speeds[first]) +
+                             " m/s to start from");
+  const std::vector<std::pair<std::string, Eigen::VectorXd>> none;
+  const int threads = analysis::resolve_threads(o.threads);
+
+  // Phase 1: the first speed of every configuration from the test gait.
+  analysis::parallel_for(nc, threads, [&](long c, int) {
+    const GaitProblem problem = make_problem(o, o.configurations[c], o.speeds[first], biped);
+    solve_speed(o, o.configurations[c], biped, o.speeds[first], {{"test gait (test_gait.hpp)", problem.parameters(design.gait)}},
+                slots[c][first]);
+  });
+  // Phase 2: chains outwards, each warm-started from its neighbour (Bauer2016 footnote 8).
+  analysis::parallel_for(2L * nc, threads, [&](long task, int) {
+    const int c = static_cast<int>(task / 2);
+    const bool up = task % 2 == 0;
+    for (int i = up ? first + 1 : first - 1; up ? i < ns : i >= 0; i += up ? 1 : -1) {
+      const int from = up ? i - 1 : i + 1;
+      if (slots[c][from].p.size() == 0) break;
+      solve_speed(o, o.configurations[c], biped, o.speeds[i], {{warm_label(o.speeds[from]), slots[c][from].p}},
+                  slots[c][i]);
+    }
+  });
+  // Phase 3 (multi-start): every other configuration's optimum at the same speed as a start.
+  if (o.cross_starts && nc > 1) {
+    std::vector<std::vector<Eigen::VectorXd>> snapshot(static_cast<std::size_t>(nc));
+    for (int c = 0; c < nc; ++c)
+      for (int i = 0; i < ns; ++i) snapshot[c].push_back(slots[c][i].p);
+    analysis::parallel_for(static_cast<long>(nc) * ns, threads, [&](long task, int) {
+      const int c = static_cast<int>(task / ns), i = static_cast<int>(task % ns);
+      std::vector<std::pair<std::string, Eigen::VectorXd>> starts;
+      for (int d = 0; d < nc; ++d)
+        if (d != c && snapshot[d][i].size() > 0)
+          starts.emplace_back("optimum of " + o.configurations[d].id + " at this speed", snapshot[d][i]);
+      solve_speed(o, o.configurations[c], biped, o.speeds[i], starts, slots[c][i]);
+    });
+  }
+  // Phase 4: derived numbers and the full-model verification of every gait.
+  BauerStudyResult r;
+  r.configurations.resize(static_cast<std::size_t>(nc));
+  for (int c = 0; c < nc; ++c) {
+    r.configurations[c].configuration = o.configurations[c];
+    for (int i = 0; i < ns; ++i) {
+      BauerSpeedResult& s = slots[c][i].result;
+      s.speed = o.speeds[i];
+      if (s.solves > 0 && s.gait.time.size() > 1) derive(*biped, o.configurations[c].couplings, s);
+      r.configurations[c].speeds.push_back(std::move(s));
+    }
+  }
+  if (o.verify) {
+    HzdVerificationOptions vo = o.verification;
+    analysis::parallel_for(static_cast<long>(nc) * ns, threads, [&](long task, int) {
+      BauerSpeedResult& s = r.configurations[task / ns].speeds[task % ns];
+      if (!s.feasible) return;
+      models::hzd::WalkerOptions wo;
+      wo.passive = models::bauer::tree_coupling_force(r.configurations[task / ns].configuration.couplings,
+                                                      s.gait.gait.alpha(2, 0));
+      const models::hzd::FiveLinkWalker walker(biped, s.gait.gait, wo);
+      s.verification = verify_hzd_gait(walker, vo);
+    });
+    r.solver_uses.push_back({"bauer full-model verification", vo.solver.rtol, vo.solver.atol, vo.solver.backend, false});
+  }
+  for (auto& c : r.configurations) {
+    double ct = 0, es = 0;
+    int count = 0;
+    bool ok = true;
+    for (const auto& s : c.speeds) {
+      const double k = (s.speed - 0.4) / 0.2;
+      if (std::abs(k - std::round(k)) > 1e-9 || k < -1e-9 || k > 9 + 1e-9) continue;
+      if (!s.feasible) ok = false;
+      ct += s.gait.energies.c_t;
+      es += s.gait.energies.e_stat;
+      ++count;
+    }
+    if (ok && count == 10) {
+      c.ct_mean = ct / count;
+      c.estat_mean = es / count;
+    }
+  }
+  add_bauer_claims(o, r);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace stride::studies
