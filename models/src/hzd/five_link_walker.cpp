@@ -107,6 +107,7 @@ FiveLinkWalker::FiveLinkWalker(std::shared_ptr<const FiveLinkBiped> biped, HzdGa
       map.selection, map.offset, map.phase_row, map.phase_offset, control::BezierCurve(gait_.alpha),
       gait_.theta_plus, gait_.theta_minus);
   spec.law = std::make_shared<const control::PdLaw>(options_.gains.kp, options_.gains.kd);
+  spec.passive = options_.passive;  // tree coordinates: the spec's θ are the tree's q here
   spec.hip = {multibody::kStanceThigh, Eigen::Vector2d(biped_->params().thigh_length, 0.0)};
   spec.hip_min_height =
       options_.hip_min_fraction * (biped_->params().thigh_length + biped_->params().shank_length);

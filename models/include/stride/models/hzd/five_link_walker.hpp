@@ -65,6 +65,13 @@ struct WalkerOptions {
   /// Failure guard "reverse": L1 crossing zero upward (the robot stops and falls back).
   bool reverse_guard = true;
   multibody::ContactLimits limits;  ///< μ0 etc.
+  /// Passive generalized forces τ_p(q, q̇) in tree coordinates (springs, dampers, elastic couplings,
+  /// Bauer2016 Sec. 2.1.3 and eq. (25)); null: none. The IO-linearizing controller cancels what
+  /// acts through the joints: a τ_p = B w (any τ_p without a component on q0, the stance shank's
+  /// absolute angle, since B = Sᵀ has a zero row 0 and rank 4) leaves the closed-loop motion
+  /// unchanged and turns the torques into u − w. A component on q0 (an ankle spring) enters the
+  /// zero dynamics instead (PlanarWalker::f_l1).
+  std::shared_ptr<const control::GeneralizedForce> passive;
 };
 
 /// The walker's one mode and the names of its guards.
