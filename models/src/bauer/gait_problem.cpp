@@ -100,6 +100,7 @@ GaitProblem::GaitProblem(GaitProblemSpec spec) : spec_(std::move(spec)) {
   block(l.phase_span, 1);
   l.num_inequality = row;
   l.num_equality = 2;
+  step_ = std::make_shared<const detail::StepEvaluator>(spec_, layout_);
 }
 
 Eigen::VectorXd GaitProblem::parameters(const hzd::HzdGait& gait) const {
@@ -123,18 +124,16 @@ hzd::HzdGait GaitProblem::gait(const Eigen::VectorXd& p) const {
 }
 
 GaitValues GaitProblem::evaluate(const Eigen::VectorXd& p) const {
-  detail::StepEvaluator eval(*this);
   GaitValues v;
-  eval.values(p, v);
+  step_->values(p, v);
   return v;
 }
 
 void GaitProblem::evaluate(const Eigen::VectorXd& p, bool derivatives, GaitProblemOutput& out) const {
-  detail::StepEvaluator eval(*this);
   if (derivatives)
-    eval.with_derivatives(p, out);
+    step_->with_derivatives(p, out);
   else
-    eval.objective_and_constraints(p, out);
+    step_->objective_and_constraints(p, out);
 }
 
 }  // namespace stride::models::bauer

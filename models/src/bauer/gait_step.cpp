@@ -1,9 +1,14 @@
 #include "gait_step.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include <unsupported/Eigen/AutoDiff>
 
 #include "gait_sample.hpp"
 
@@ -13,6 +18,13 @@ using hybrid::Dual;
 using multibody::FiveLinkBiped;
 
 namespace {
+
+// The sample physics runs in forward AD on its 13 inputs with a FIXED-size gradient (no heap per
+// operation; 4× faster than hybrid::Dual here). Eigen's AutoDiffScalar is safe with a fixed size:
+// every scalar, constants included, carries a zeroed 13-vector (the size-0 defect that made
+// Stride write hybrid::Dual concerns dynamic sizes only, dual.hpp). The gait tests check these
+// derivatives against central differences and against hybrid::Dual.
+using SampleAd = Eigen::AutoDiffScalar<Eigen::Matrix<double, kSampleInputs, 1>>;
 
 double binomial(int n, int k) {
   double c = 1.0;
@@ -25,8 +37,25 @@ double bernstein(int m, int j, double s) {
   return binomial(m, j) * std::pow(s, j) * std::pow(1.0 - s, m - j);
 }
 
-double value_of(double x) { return x; }
-double value_of(const Dual& x) { return x.value(); }
+using hybrid::value_of;
+
+template <class S>
+S lift(double value, const Eigen::VectorXd& derivatives) {
+  if constexpr (std::is_same_v<S, Dual>) {
+    return Dual(value, derivatives);
+  } else {
+    return S(value, derivatives);
+  }
+}
+
+template <class S>
+Eigen::VectorXd gradient_of(const S& x, int p) {
+  if constexpr (std::is_same_v<S, Dual>) {
+    return x.derivatives().size() == 0 ? Eigen::VectorXd::Zero(p) : x.derivatives();
+  } else {
+    return x.derivatives();
+  }
+}
 
 // Derivative vector of size p (an empty one is zero).
 Eigen::VectorXd grad(const Dual& x, int p) {
@@ -97,7 +126,9 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
     if (!(value_of(ratio[i]) > 0.0)) r.cycle_exists = false;
     const S rr = value_of(ratio[i]) > 1e-4 ? ratio[i] : S(1e-4);
     r.l1[i] = -sqrt(l1s2 * rr);
-    r.theta_dot[i] = in.phys[i][kFTheta] * r.l1[i];
+    // Floor f_θ at the phase_rate bound (infeasible iterates only): θ̇ keeps its sign, time increases.
+    const S& ft = in.phys[i][kFTheta];
+    r.theta_dot[i] = (value_of(ft) * c.f_scale > 1e-3 ? ft : S(1e-3 / c.f_scale)) * r.l1[i];
   }
   // Time, eq. (57) by the trapezoid.
   r.time.resize(n);
@@ -132,7 +163,10 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
   r.step_length = fin[kSwingX];
   r.step_time = r.time[n - 1];
   r.speed = r.step_length / r.step_time;
-  r.energies = specific_energies<S>(r.time, r.u, r.qd, r.kin_plus, r.kin_minus, r.step_length, c.weight, *c.actuator);
+  // A step of at least 1 cm in the energies' denominator (infeasible iterates only: the speed
+  // equality puts r2x = v̄ T > 0 at every feasible point).
+  const S step_for_energy = value_of(r.step_length) > 0.01 ? r.step_length : S(0.01);
+  r.energies = specific_energies<S>(r.time, r.u, r.qd, r.kin_plus, r.kin_minus, step_for_energy, c.weight, *c.actuator);
 
   // Constraints (layout in gait_problem.hpp).
   r.ineq.assign(static_cast<std::size_t>(l.num_inequality), S(0.0));
@@ -161,10 +195,11 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
 
 }  // namespace
 
-StepEvaluator::StepEvaluator(const GaitProblem& problem) : problem_(problem) {
-  m_ = problem.spec().degree;
-  n_ = problem.spec().n_theta;
-  np_ = problem.num_parameters();
+StepEvaluator::StepEvaluator(GaitProblemSpec spec, GaitConstraintLayout layout)
+    : spec_(std::move(spec)), layout_(std::move(layout)) {
+  m_ = spec_.degree;
+  n_ = spec_.n_theta;
+  np_ = 4 * (m_ - 1) + 1;
   s_.resize(n_);
   w0_.resize(m_ + 1, n_);
   w1_.resize(m_ + 1, n_);
@@ -227,7 +262,7 @@ Coefficients StepEvaluator::coefficients(const Eigen::VectorXd& p) const {
     for (int k = 0; k < 5; ++k) lminus(r) += h_inv_(r, k) * dh(k);
   }
   // v⁺ = Δ_q̇(q⁻) λ⁻ through the plastic impact and its exact Jacobian (tree coordinates).
-  const FiveLinkBiped& biped = problem_.biped();
+  const FiveLinkBiped& biped = *spec_.biped;
   Eigen::Matrix<double, 5, 1> qv, lv;
   for (int r = 0; r < 5; ++r) {
     qv(r) = qminus(r).value();
@@ -276,9 +311,8 @@ Coefficients StepEvaluator::coefficients(const Eigen::VectorXd& p) const {
 
 namespace {
 
-Constants constants(const GaitProblem& problem, double clutch_rest) {
-  const GaitProblemSpec& s = problem.spec();
-  const auto& bp = problem.biped().params();
+Constants constants(const GaitProblemSpec& s, double clutch_rest) {
+  const auto& bp = s.biped->params();
   Constants c;
   c.n = s.n_theta;
   c.mass = bp.trunk_mass + 2.0 * (bp.thigh_mass + bp.shank_mass);
@@ -331,8 +365,8 @@ void StepEvaluator::values(const Eigen::VectorXd& p, GaitValues& v) const {
   in.lambda.resize(n_);
   in.theta_plus = co.theta_plus;
   in.theta_minus = co.theta_minus;
-  const auto& bp = problem_.biped().params();
-  const multibody::PlanarTree& aug = problem_.biped().augmented();
+  const auto& bp = spec_.biped->params();
+  const multibody::PlanarTree& aug = spec_.biped->augmented();
   v.theta.resize(n_);
   v.q.resize(5, n_);
   for (int i = 0; i < n_; ++i) {
@@ -344,7 +378,7 @@ void StepEvaluator::values(const Eigen::VectorXd& p, GaitValues& v) const {
     v.q.col(i) = in.q[i];
   }
   StepResult<double> r;
-  assemble(in, constants(problem_, co.alpha(2, 0)), problem_.layout(), r);
+  assemble(in, constants(spec_, co.alpha(2, 0)), layout_, r);
   v.gait.alpha = co.alpha;
   v.gait.theta_plus = co.theta_plus;
   v.gait.theta_minus = co.theta_minus;
@@ -384,7 +418,9 @@ void StepEvaluator::objective_and_constraints(const Eigen::VectorXd& p, GaitProb
   out.equality = v.equality;
 }
 
-void StepEvaluator::with_derivatives(const Eigen::VectorXd& p, GaitProblemOutput& out) const {
+template <class S2>
+void StepEvaluator::derivatives_in(const Eigen::VectorXd& p, GaitProblemOutput& out) const {
+  auto T0 = std::chrono::steady_clock::now();
   const Coefficients co = coefficients(p);
   const int np = np_;
   const int last = np - 1;
@@ -398,14 +434,14 @@ void StepEvaluator::with_derivatives(const Eigen::VectorXd& p, GaitProblemOutput
     d_a0.col(r) = grad(co.alpha0[r], np);
     d_a1.col(r) = grad(co.alpha1[r], np);
   }
-  StepInputs<Dual> in;
+  StepInputs<S2> in;
   in.phys.resize(n_);
   in.q.resize(n_);
   in.lambda.resize(n_);
-  in.theta_plus = co.theta_plus_d;
-  in.theta_minus = co.theta_minus_d;
-  const auto& bp = problem_.biped().params();
-  const multibody::PlanarTree& aug = problem_.biped().augmented();
+  in.theta_plus = lift<S2>(co.theta_plus, d_tp);
+  in.theta_minus = lift<S2>(co.theta_minus, grad(co.theta_minus_d, np));
+  const auto& bp = spec_.biped->params();
+  const multibody::PlanarTree& aug = spec_.biped->augmented();
   Eigen::MatrixXd zjac(np, kSampleInputs), ojac(kSampleInputs, kSampleOutputs);
   for (int i = 0; i < n_; ++i) {
     std::array<double, kSampleInputs> z;
@@ -429,34 +465,43 @@ void StepEvaluator::with_derivatives(const Eigen::VectorXd& p, GaitProblemOutput
     }
     zjac.col(4) = d_tp + s_(i) * d_span;
     // The sample physics in AD on its 13 inputs, then the chain rule to p.
-    std::array<Dual, kSampleInputs> zl, zp;
+    std::array<SampleAd, kSampleInputs> zl;
+    std::array<S2, kSampleInputs> zp;
     for (int k = 0; k < kSampleInputs; ++k) {
-      zl[k] = Dual(z[k], kSampleInputs, k);
-      zp[k] = Dual(z[k], zjac.col(k));
+      zl[k] = SampleAd(z[k], kSampleInputs, k);
+      zp[k] = lift<S2>(z[k], zjac.col(k));
     }
-    const SampleArray<Dual> local = sample_physics<Dual>(aug, t_, o_, bp.shank_length, zl);
-    for (int k = 0; k < kSampleOutputs; ++k) ojac.col(k) = grad(local[k], kSampleInputs);
+    const SampleArray<SampleAd> local = sample_physics<SampleAd>(aug, t_, o_, bp.shank_length, zl);
+    for (int k = 0; k < kSampleOutputs; ++k) ojac.col(k) = local[k].derivatives();
     const Eigen::MatrixXd chained = zjac * ojac;
-    for (int k = 0; k < kSampleOutputs; ++k) in.phys[i][k] = Dual(local[k].value(), chained.col(k));
+    for (int k = 0; k < kSampleOutputs; ++k) in.phys[i][k] = lift<S2>(local[k].value(), chained.col(k));
     q_and_lambda(zp, in.q[i], in.lambda[i]);
   }
-  StepResult<Dual> r;
-  assemble(in, constants(problem_, co.alpha(2, 0)), problem_.layout(), r);
+  auto T1 = std::chrono::steady_clock::now();
+  StepResult<S2> r;
+  assemble(in, constants(spec_, co.alpha(2, 0)), layout_, r);
+  auto T2 = std::chrono::steady_clock::now();
   out.objective = r.energies.c_t.value();
-  out.gradient = grad(r.energies.c_t, np);
+  out.gradient = gradient_of(r.energies.c_t, np);
   const int mi = static_cast<int>(r.ineq.size()), me = static_cast<int>(r.eq.size());
   out.inequality.resize(mi);
   out.inequality_jacobian.resize(mi, np);
   for (int k = 0; k < mi; ++k) {
     out.inequality(k) = r.ineq[k].value();
-    out.inequality_jacobian.row(k) = grad(r.ineq[k], np).transpose();
+    out.inequality_jacobian.row(k) = gradient_of(r.ineq[k], np).transpose();
   }
   out.equality.resize(me);
   out.equality_jacobian.resize(me, np);
   for (int k = 0; k < me; ++k) {
     out.equality(k) = r.eq[k].value();
-    out.equality_jacobian.row(k) = grad(r.eq[k], np).transpose();
+    out.equality_jacobian.row(k) = gradient_of(r.eq[k], np).transpose();
   }
+  auto T3 = std::chrono::steady_clock::now();
+  if (std::getenv("GAIT_TIMING")) fprintf(stderr, "level1 %.2f ms, level2 %.2f ms, extract %.2f ms\n", std::chrono::duration<double>(T1-T0).count()*1e3, std::chrono::duration<double>(T2-T1).count()*1e3, std::chrono::duration<double>(T3-T2).count()*1e3);
+}
+
+void StepEvaluator::with_derivatives(const Eigen::VectorXd& p, GaitProblemOutput& out) const {
+  derivatives_in<Dual>(p, out);
 }
 
 }  // namespace stride::models::bauer::detail

@@ -20,7 +20,7 @@ struct Coefficients {
 
 class StepEvaluator {
  public:
-  explicit StepEvaluator(const GaitProblem& problem);
+  StepEvaluator(GaitProblemSpec spec, GaitConstraintLayout layout);
   void values(const Eigen::VectorXd& p, GaitValues& out) const;
   void objective_and_constraints(const Eigen::VectorXd& p, GaitProblemOutput& out) const;
   void with_derivatives(const Eigen::VectorXd& p, GaitProblemOutput& out) const;
@@ -30,7 +30,10 @@ class StepEvaluator {
 
  private:
   void check(const Eigen::VectorXd& p) const;
-  const GaitProblem& problem_;
+  template <class S2>
+  void derivatives_in(const Eigen::VectorXd& p, GaitProblemOutput& out) const;
+  GaitProblemSpec spec_;
+  GaitConstraintLayout layout_;
   int m_ = 0, n_ = 0, np_ = 0;
   Eigen::MatrixXd w0_, w1_, w2_;  // Bernstein weights and their s-derivatives, (M+1) × n
   Eigen::VectorXd s_;

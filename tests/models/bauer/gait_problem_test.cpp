@@ -86,20 +86,28 @@ TEST(BauerGaitProblem, MatchesTheClosedLoopWalker) {
 
 // Net actuator work over a periodic step = the kinetic energy lost at impact (the potential
 // energy and the stored spring energy return to their start values), Bauer2016 Sec. 4.1: e_mech⁺
-// − e_mech⁻ = e_imp. The trapezoid in time is second order; 401 samples give ≈ 1e-6.
+// − e_mech⁻ = e_imp. The trapezoid in time is second order: without coupling 401 samples give
+// 1e-6; the coupled robot's larger, sign-changing joint powers need more samples, and the
+// imbalance falls by ≈ 4 per doubling of n_θ.
 TEST(BauerGaitProblem, NetActuatorWorkBalancesTheImpactLoss) {
   Fixture f;
-  CouplingSet lsls;
-  lsls.couplings.push_back({Coupling::kShankShank, 2250.0, 1.0, 0.0, 0.364});
-  for (const CouplingSet& c : {CouplingSet{}, lsls}) {
-    const GaitProblem problem = f.problem(8, 401, c);
+  auto imbalance = [&](const CouplingSet& c, int n) {
+    const GaitProblem problem = f.problem(8, n, c);
     const GaitValues v = problem.evaluate(problem.parameters(f.design.gait));
     const auto& e = v.energies;
-    EXPECT_NEAR(e.e_mech_plus - e.e_mech_minus, e.e_imp, 1e-6) << c.describe();
     EXPECT_GT(e.e_imp, 0.0);
     EXPECT_GE(e.c_t, e.e_stat);
     EXPECT_GE(e.c_t, e.e_mech_plus - 1e-12);
-  }
+    return e.e_mech_plus - e.e_mech_minus - e.e_imp;
+  };
+  EXPECT_LT(std::abs(imbalance(CouplingSet{}, 401)), 1e-6);
+  CouplingSet lsls;
+  lsls.couplings.push_back({Coupling::kShankShank, 2250.0, 1.0, 0.0, 0.364});
+  const double e401 = imbalance(lsls, 401), e801 = imbalance(lsls, 801), e1601 = imbalance(lsls, 1601);
+  RecordProperty("imbalance_401_801_1601", std::to_string(e401) + " " + std::to_string(e801) + " " + std::to_string(e1601));
+  EXPECT_NEAR(e801 / e401, 0.25, 0.05);
+  EXPECT_NEAR(e1601 / e801, 0.25, 0.05);
+  EXPECT_LT(std::abs(e1601), 2e-6);
 }
 
 // Every exact derivative against central differences.

@@ -46,6 +46,10 @@
 
 namespace stride::models::bauer {
 
+namespace detail {
+class StepEvaluator;
+}
+
 /// The problem at one speed.
 struct GaitProblemSpec {
   std::shared_ptr<const multibody::FiveLinkBiped> biped;  ///< null: Bauer2016 Table 1
@@ -142,6 +146,7 @@ class GaitProblem {
  private:
   GaitProblemSpec spec_;
   GaitConstraintLayout layout_;
+  std::shared_ptr<const detail::StepEvaluator> step_;  // immutable, shared by copies
 };
 
 /// Bézier degree elevation (exact): the coefficients of the same curve at degree `degree`.
