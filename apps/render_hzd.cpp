@@ -80,13 +80,14 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   md << "| L1* [kg m²/s] (eq. 60) | " << format_optional(trap.closed_form.l1_star, 10) << " | "
      << format_rounded(r.l1_star, 12) << " | " << format_optional(r.full_l1, 12) << " |\n";
   md << "| L1^max (eq. 63) | " << format_rounded(trap.closed_form.l1_max, 8) << " | "
-     << format_rounded(cf.closed_form.l1_max, 8) << " | " << format_optional(r.basin_hi, 6)
-     << " (last converged grid point) |\n";
+     << format_rounded(cf.closed_form.l1_max, 8) << " | " << format_optional(r.edge_hi, 6)
+     << " (bisected; last converged grid point " << format_optional(r.basin_hi, 6) << ") |\n";
   md << "| L1^min (eqs. 64-65) | " << format_optional(trap.l1_min, 8) << " | "
-     << format_optional(cf.l1_min, 8) << " | " << format_optional(r.basin_lo, 6)
-     << " (first converged grid point) |\n";
+     << format_optional(cf.l1_min, 8) << " | " << format_optional(r.edge_lo, 6)
+     << " (bisected; first converged grid point " << format_optional(r.basin_lo, 6) << ") |\n";
   md << "| s_B (eq. 62) | " << format_optional(trap.basin_rel, 6) << " | " << format_optional(cf.basin_rel, 6)
-     << " | " << format_optional(r.basin_rel, 6) << " |\n";
+     << " | " << format_optional(r.edge_rel, 6) << " (bisected; grid " << format_optional(r.basin_rel, 6)
+     << ") |\n";
   md << "| speed [m/s] | " << format_rounded(trap.speed, 8) << " | " << format_rounded(cf.speed, 8) << " | "
      << (r.orbit.converged ? format_rounded(cf.step_length / r.orbit.period, 8) : std::string("—"))
      << " |\n\n";
@@ -112,13 +113,15 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   md << "- basin line outcomes:";
   for (const auto& [name, n] : outcomes) md << " " << name << " × " << n << ";";
   md << " data `" << out.figure_base << ".json`\n";
+  md << "- basin edges by scan and bisection: " << r.edge_evaluations << " full-model samples"
+     << (r.edge_note.empty() ? std::string() : "; " + r.edge_note) << "\n";
   md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "\n\n";
   md << figure_markdown(out,
                         "HZD of the " + o.robot + " test gait: V0 and L1 along the step, basin along L1⁻");
   out.markdown = md.str();
   out.summary = "δ0² " + format_rounded(cf.closed_form.multiplier, 8) + " vs " +
                 format_optional(r.full_multiplier, 8) + ", s_B " + format_optional(cf.basin_rel, 4) + " vs " +
-                format_optional(r.basin_rel, 4);
+                format_optional(r.edge_rel, 4);
   return out;
 }
 

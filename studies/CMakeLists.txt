@@ -8,6 +8,7 @@ add_library(stride_studies
   src/stability.cpp
   src/slip_analysis.cpp
   src/hzd_study.cpp
+  src/hzd_verification.cpp
   src/visser_vslip.cpp
   src/visser_swing.cpp
   src/visser_sweeps.cpp

@@ -1,7 +1,6 @@
 // The HZD cross-check study (see hzd_study.hpp).
 #include "stride/studies/hzd_study.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -9,6 +8,7 @@
 
 #include "stride/analysis/parallel.hpp"
 #include "stride/analysis/poincare.hpp"
+#include "stride/studies/hzd_verification.hpp"
 #include "stride/studies/text.hpp"
 
 namespace stride::studies {
@@ -21,47 +21,6 @@ using models::hzd::FiveLinkWalker;
 constexpr double kDelta0Tolerance = 1e-6;
 constexpr double kL1Tolerance = 1e-8;
 
-analysis::PoincareOptions map_options(const hybrid::SimulatorOptions& simulator) {
-  analysis::PoincareOptions o;
-  o.simulator = simulator;
-  o.max_time = 3.0;
-  o.failure_guards = models::hzd::walker_failure_guards();
-  return o;
-}
-
-analysis::Section impact_section() {
-  return analysis::Section::event(models::hzd::kStanceMode, models::hzd::kImpactGuard);
-}
-
-// Iterates the full model's Poincaré map from the manifold state with L1⁻ = l1.
-HzdBasinSample classify(const FiveLinkWalker& walker, analysis::PoincareMap& map, double l1, double l1_star,
-                        int max_steps, double tolerance) {
-  HzdBasinSample s;
-  s.l1 = l1;
-  Eigen::VectorXd x = walker.surface_state(walker.gait().theta_minus, l1);
-  for (s.steps = 1; s.steps <= max_steps; ++s.steps) {
-    const analysis::PoincareReturn r = map.evaluate(x);
-    if (!r.ok()) {
-      if (r.failure == analysis::ReturnFailure::kFell && !r.guard_name.empty()) {
-        s.outcome = HzdBasinOutcome::kFell;
-        s.detail = r.guard_name;
-      } else {
-        s.outcome = HzdBasinOutcome::kFailed;
-        s.detail = one_line(r.message);
-      }
-      return s;
-    }
-    x = r.state;
-    if (std::abs(walker.angular_momentum(x) - l1_star) <= tolerance * std::abs(l1_star)) {
-      s.outcome = HzdBasinOutcome::kConverged;
-      return s;
-    }
-  }
-  s.steps = max_steps;
-  s.outcome = HzdBasinOutcome::kNotConverged;
-  return s;
-}
-
 std::vector<HzdBasinSample> basin_line(const FiveLinkWalker& walker, double l1_star, const HzdStudyOptions& o,
                                        const hybrid::SimulatorOptions& simulator) {
   const int points = o.basin_points;
@@ -71,41 +30,14 @@ std::vector<HzdBasinSample> basin_line(const FiveLinkWalker& walker, double l1_s
   const int workers = std::min(analysis::resolve_threads(o.threads), points);
   std::vector<std::unique_ptr<analysis::PoincareMap>> maps;
   for (int w = 0; w < workers; ++w)
-    maps.push_back(
-        std::make_unique<analysis::PoincareMap>(walker.system(), impact_section(), map_options(simulator)));
+    maps.push_back(std::make_unique<analysis::PoincareMap>(walker.system(), hzd_impact_section(),
+                                                           hzd_map_options(simulator)));
   analysis::parallel_for(points, workers, [&](long i, int worker) {
     const double l1 = lo + (hi - lo) * static_cast<double>(i) / (points - 1);
-    samples[static_cast<std::size_t>(i)] = classify(walker, *maps[static_cast<std::size_t>(worker)], l1,
-                                                    l1_star, o.basin_steps, o.basin_tolerance);
+    samples[static_cast<std::size_t>(i)] = classify_hzd_sample(
+        walker, *maps[static_cast<std::size_t>(worker)], l1, l1_star, o.basin_steps, o.basin_tolerance);
   });
   return samples;
-}
-
-// Contact and posture violations along a simulated run (Bauer2016 eqs. (21)-(24)), sampled every
-// dt between events plus every impact.
-std::vector<multibody::ContactViolation> run_violations(const FiveLinkWalker& walker,
-                                                        const hybrid::SimulationResult& result, double dt) {
-  const auto& biped = walker.biped();
-  multibody::PlanarTreeWorkspace ws = biped.stance().make_workspace();
-  multibody::PlanarTreeWorkspace wa = biped.augmented().make_workspace();
-  control::IoWorkspace io = walker.controller().make_workspace();
-  multibody::ImpactWorkspace iw = biped.make_impact_workspace();
-  multibody::ImpactResult ir = multibody::FiveLinkBiped::make_impact_result();
-  multibody::ContactLimits limits = walker.options().limits;
-  limits.ground_tolerance = 1e-6;
-  std::vector<multibody::ContactViolation> out;
-  Eigen::VectorXd u(4), qdd(5);
-  const auto& traj = result.trajectory;
-  for (double t = traj.t_begin(); t <= traj.t_end(); t += dt) {
-    const Eigen::VectorXd x = traj.sample(t);
-    walker.controller().evaluate(x.head(5), x.tail(5), io, u, qdd);
-    biped.check_stance(t, x.head(5), x.tail(5), qdd, limits, wa, out);
-  }
-  for (const auto& e : traj.events) {
-    biped.impact(e.state_before.head(5), e.state_before.tail(5), iw, ir);
-    biped.check_impact(e.time, e.state_before.head(5), ir, limits, ws, out);
-  }
-  return out;
 }
 
 // The contiguous converged run of grid points around the one nearest L1*.
@@ -142,31 +74,25 @@ void add_claims(const HzdStudyOptions& o, HzdStudyResult& r) {
       r.l1_star, r.full_l1, "kg m^2/s", kL1Tolerance,
       "trapezoidal n_θ = 401 (Bauer2016 Table 2) gives " + format_rounded(trap_l1, 10) + " (relative " +
           format_rounded((trap_l1 - r.l1_star) / std::abs(r.l1_star), 3) + ")"));
+  // Each bisected edge is a bracket midpoint, within edge_tolerance/2 · |L1*| of the edge, so
+  // (hi − lo)/|L1*| is within edge_tolerance of the full model's s_B; the tolerance allows twice that.
   const double basin_tolerance =
-      2.0 * r.grid_step / std::abs(r.l1_star) / std::max(1e-300, r.adaptive.basin_rel.value_or(1.0));
+      2.0 * o.edge_tolerance / std::max(1e-300, r.adaptive.basin_rel.value_or(1.0));
   r.claims.push_back(make_claim(
       id + ".basin_rel", o.scenario,
       "relative basin size s_B (Bauer2016 eqs. (62)-(65)) vs the full-model extent along L1⁻ on the manifold",
-      r.adaptive.basin_rel, r.basin_rel, "", basin_tolerance,
-      "grid of " + std::to_string(r.basin.size()) + " L1⁻ values, step " + format_rounded(r.grid_step, 4) +
-          " kg m^2/s; tolerance = two grid steps relative to |L1*| s_B"));
+      r.adaptive.basin_rel, r.edge_rel, "", basin_tolerance,
+      "edges by scan (" + std::to_string(o.basin_scan_points) + " samples per side) and bisection to " +
+          format_rounded(o.edge_tolerance, 3) + " |L1*| (" + std::to_string(r.edge_evaluations) +
+          " samples): L1⁻ in [" + format_optional(r.edge_lo, 6) + ", " + format_optional(r.edge_hi, 6) +
+          "] (ended by " + r.lo_cause + " / " + r.hi_cause + ") vs closed form [" +
+          format_optional(r.adaptive.l1_min, 6) + ", " + format_rounded(r.adaptive.closed_form.l1_max, 6) +
+          "]; grid of " + std::to_string(r.basin.size()) + " gives " + format_optional(r.basin_rel, 4) +
+          "; tolerance = 2 · edge tolerance relative to s_B" +
+          (r.edge_note.empty() ? std::string() : "; " + r.edge_note)));
 }
 
 }  // namespace
-
-std::string HzdBasinSample::label() const {
-  switch (outcome) {
-    case HzdBasinOutcome::kConverged:
-      return "converged";
-    case HzdBasinOutcome::kFell:
-      return "fell: " + detail;
-    case HzdBasinOutcome::kFailed:
-      return "failed: " + detail;
-    case HzdBasinOutcome::kNotConverged:
-      return "not converged";
-  }
-  return "?";
-}
 
 void HzdStudyOptions::validate() const {
   if (robot.empty()) throw std::invalid_argument("hzd study: no robot");
@@ -180,6 +106,9 @@ void HzdStudyOptions::validate_settings() const {
   orbit_tolerances.validate("hzd study: orbit tolerances");
   basin_tolerances.validate("hzd study: basin tolerances");
   if (basin_points < 3 || basin_points > 100001) fail("basin_points must be an integer in [3, 100001]");
+  if (basin_scan_points < 1 || basin_scan_points > 10000)
+    fail("basin_scan_points must be an integer in [1, 10000]");
+  if (!(edge_tolerance > 0.0 && edge_tolerance < 1.0)) fail("edge_tolerance must lie in (0, 1)");
   if (basin_steps < 1 || basin_steps > 100000) fail("basin_steps must be an integer in [1, 100000]");
   if (!(basin_lower > basin_upper && basin_upper > 0.0))
     fail("basin_lower > basin_upper > 0 required (factors of L1* < 0)");
@@ -192,35 +121,46 @@ void HzdStudyOptions::validate_settings() const {
 HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
   o.validate();
   const FiveLinkWalker& walker = *o.model.walker;
-  SolverLog solvers(o.solver);
   HzdStudyResult r;
 
-  // Closed form: Bauer2016 Table 2's trapezoidal rule on 401 points, and the adaptive rule.
-  r.trapezoidal = models::hzd::summarize_hzd(walker);
-  control::PotentialOptions adaptive;
-  adaptive.rule = control::QuadratureRule::kAdaptive;
-  r.adaptive = models::hzd::summarize_hzd(walker, adaptive);
-  if (!r.adaptive.closed_form.feasible || !r.trapezoidal.closed_form.l1_star)
+  // Closed form, full-model fixed point with both monodromy methods, contact check along the
+  // orbit and the bisected basin edges (hzd_verification.hpp).
+  HzdVerificationOptions vo;
+  vo.solver = o.solver;
+  vo.orbit_tolerances = o.orbit_tolerances;
+  vo.basin_tolerances = o.basin_tolerances;
+  vo.orbit_newton_tolerance = o.orbit_newton_tolerance;
+  vo.basin_tolerance = o.basin_tolerance;
+  vo.basin_steps = o.basin_steps;
+  vo.basin_lower = o.basin_lower;
+  vo.basin_upper = o.basin_upper;
+  vo.basin_scan_points = o.basin_scan_points;
+  vo.edge_tolerance = o.edge_tolerance;
+  vo.threads = o.threads;
+  HzdVerification v = verify_hzd_gait(walker, vo);
+  if (!v.l1_star || !v.trapezoidal.closed_form.l1_star)
     throw std::runtime_error("the closed form has no stable orbit for this gait");
-  r.l1_star = *r.adaptive.closed_form.l1_star;
-
-  // Full model: fixed point and monodromy by both methods.
-  const hybrid::SimulatorOptions orbit_solver = solvers.options("orbit", o.orbit_tolerances);
-  analysis::PoincareMap map(walker.system(), impact_section(), map_options(orbit_solver));
-  analysis::OrbitOptions oo;
-  oo.both_methods = true;
-  oo.tolerance = o.orbit_newton_tolerance;
-  r.orbit = analysis::find_periodic_orbit(
-      map, walker.surface_state(walker.gait().theta_minus, 1.05 * r.l1_star), oo);
-  if (r.orbit.converged) {
-    r.full_l1 = walker.angular_momentum(r.orbit.state);
-    r.full_multiplier = r.orbit.floquet.multipliers(0).real();
-    Eigen::EigenSolver<Eigen::MatrixXd> es(r.orbit.monodromy_other);
-    r.fd_eigenvalues = es.eigenvalues();
-    std::sort(r.fd_eigenvalues.data(), r.fd_eigenvalues.data() + r.fd_eigenvalues.size(),
-              [](const auto& a, const auto& b) { return std::abs(a) > std::abs(b); });
-    r.fd_multiplier = r.fd_eigenvalues(0).real();
-  }
+  r.trapezoidal = v.trapezoidal;
+  r.adaptive = v.adaptive;
+  r.l1_star = *v.l1_star;
+  r.orbit = std::move(v.orbit);
+  r.full_l1 = v.full_l1;
+  r.full_multiplier = v.full_multiplier;
+  r.fd_multiplier = v.fd_multiplier;
+  r.fd_eigenvalues = std::move(v.fd_eigenvalues);
+  r.orbit_violations = std::move(v.orbit_violations);
+  r.edge_lo = v.basin_lo;
+  r.edge_hi = v.basin_hi;
+  r.edge_rel = v.basin_rel;
+  r.lo_bracket = v.lo_bracket;
+  r.hi_bracket = v.hi_bracket;
+  r.lo_cause = v.lo_cause;
+  r.hi_cause = v.hi_cause;
+  r.edge_evaluations = v.basin_evaluations;
+  r.edge_note = v.basin_note;
+  // The verification's settings first ("orbit", "contact check along the orbit", "basin"), then
+  // the study's own.
+  SolverLog solvers(o.solver);
 
   // Transverse multipliers against the PD gains: the same gait (so the same HZD orbit) under
   // each ω; the orbit is started on the closed-form fixed point.
@@ -229,7 +169,7 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
     models::hzd::WalkerOptions wo = walker.options();
     wo.gains = control::PdGains::second_order(4, omega, o.zeta);
     const FiveLinkWalker w(walker.biped_shared(), walker.gait(), wo);
-    analysis::PoincareMap gmap(w.system(), impact_section(), map_options(gain_solver));
+    analysis::PoincareMap gmap(w.system(), hzd_impact_section(), hzd_map_options(gain_solver));
     analysis::OrbitOptions go;
     go.tolerance = o.orbit_newton_tolerance;
     const auto orbit =
@@ -243,20 +183,11 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
     r.gains.push_back(row);
   }
 
-  // Contact checks: one period from the fixed point, and the given run.
-  if (r.orbit.converged) {
-    hybrid::SimulatorOptions so = solvers.options("contact check along the orbit", o.orbit_tolerances);
-    so.record_dense_output = true;
-    hybrid::Simulator sim(walker.system(), so);
-    const auto& impact = walker.system()->mode(0).guards.front();
-    const auto one =
-        sim.run(models::hzd::kStanceMode, 0.0, impact.reset(0.0, r.orbit.state), 0.999 * r.orbit.period);
-    r.orbit_violations = run_violations(walker, one, r.orbit.period / 400);
-  }
-  if (o.run) r.run_violations = run_violations(walker, *o.run, o.run_sample_dt);
+  // Contact checks along the given run.
+  if (o.run) r.run_violations = hzd_contact_violations(walker, *o.run, o.run_sample_dt);
 
-  // Basin along L1⁻ on the manifold by full-model simulation.
-  r.basin = basin_line(walker, r.l1_star, o, solvers.options("basin", o.basin_tolerances));
+  // The basin line along L1⁻ on the manifold by full-model simulation (the figure).
+  r.basin = basin_line(walker, r.l1_star, o, solvers.options("basin line", o.basin_tolerances));
   r.grid_step = std::abs(r.basin[1].l1 - r.basin[0].l1);
   basin_extent(r);
 
@@ -269,7 +200,8 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
     r.l1_path(i) = walker.l1_along_step(r.l1_star, v0.v0(i)).value_or(std::nan(""));
 
   add_claims(o, r);
-  r.solver_uses = solvers.uses();
+  r.solver_uses = std::move(v.solver_uses);
+  r.solver_uses.insert(r.solver_uses.end(), solvers.uses().begin(), solvers.uses().end());
   return r;
 }
 

@@ -30,6 +30,10 @@ const ParameterSchema<HzdStudyOptions>& hzd_study_schema() {
         .count("basin_steps", &O::basin_steps, "", "returns per basin sample at most", 1, 100000)
         .real("basin_tolerance", &O::basin_tolerance, "", "converged when |L1 − L1*| ≤ this · |L1*|",
               kPositive, 0.5)
+        .count("basin_scan_points", &O::basin_scan_points, "",
+               "scan samples per side before the basin edges are bisected", 1, 10000)
+        .real("edge_tolerance", &O::edge_tolerance, "", "bisected basin edge bracket width relative to |L1*|",
+              kPositive, 0.5)
         .real("orbit_newton_tolerance", &O::orbit_newton_tolerance, "", "Newton tolerance of the orbits",
               kPositive, 1.0)
         .count("threads", &O::threads, "", "worker threads of the basin line (0: all cores)", 0, 1024)

@@ -21,7 +21,7 @@ studies::HzdStudyOptions small_options() {
   o.robot = "bauer";
   o.model = models::hzd::make_walker_model("bauer", models::find_model("hzd.bauer").defaults);
   o.basin_points = 9;
-  o.basin_steps = 30;
+  o.basin_steps = 60;  // the edge samples converge in 32 returns: fewer would move the edges
   o.gain_omegas = {20.0};
   o.threads = 2;
   o.orbit_tolerances.rtol = 1e-11;
@@ -43,6 +43,20 @@ TEST(HzdStudy, FullModelMatchesClosedForm) {
   EXPECT_EQ(r.claims[0].id, "hzd.bauer.delta0_sq");
   EXPECT_EQ(r.claims[0].verdict, studies::Verdict::kReproduced);
   EXPECT_EQ(r.claims[1].verdict, studies::Verdict::kReproduced);
+  // s_B (eqs. (62)-(65)) vs the bisected full-model edges: within 2 · edge_tolerance (0.6998039
+  // vs 0.6989990); the 9-point grid's converged run lies inside them, within one grid step.
+  EXPECT_EQ(r.claims[2].id, "hzd.bauer.basin_rel");
+  EXPECT_EQ(r.claims[2].verdict, studies::Verdict::kReproduced) << r.claims[2].note;
+  ASSERT_TRUE(r.edge_lo && r.edge_hi && r.edge_rel && r.basin_lo && r.basin_hi);
+  EXPECT_EQ(r.claims[2].stride, r.edge_rel);
+  EXPECT_NEAR(r.claims[2].tolerance, 2e-3 / *r.adaptive.basin_rel, 1e-15);
+  const double half = 0.5e-3 * std::abs(r.l1_star);
+  EXPECT_GE(*r.basin_lo, *r.edge_lo - half);
+  EXPECT_LE(*r.basin_lo, *r.edge_lo + r.grid_step + half);
+  EXPECT_LE(*r.basin_hi, *r.edge_hi + half);
+  EXPECT_GE(*r.basin_hi, *r.edge_hi - r.grid_step - half);
+  EXPECT_TRUE(r.edge_note.empty()) << r.edge_note;
+  EXPECT_EQ(r.lo_cause, std::string("fell: ") + models::hzd::kStanceFrictionGuard);
   // No contact violation along the orbit (Bauer2016 eqs. (21)-(24)).
   ASSERT_TRUE(r.orbit_violations.has_value());
   EXPECT_TRUE(r.orbit_violations->empty());
@@ -66,7 +80,7 @@ TEST(HzdStudy, ScenarioToleranceReachesEverySimulation) {
   o.solver.atol = 4e-13;
   const studies::HzdStudyResult r = studies::run_hzd_study(o);
   ASSERT_TRUE(r.orbit.converged) << r.orbit.reason;
-  ASSERT_EQ(r.solver_uses.size(), 4u);  // orbit, gain sweep, contact check, basin
+  ASSERT_EQ(r.solver_uses.size(), 5u);  // orbit, contact check, basin (edges), gain sweep, basin line
   for (const auto& u : r.solver_uses) {
     EXPECT_EQ(u.rtol, 4e-12) << u.purpose;
     EXPECT_EQ(u.atol, 4e-13) << u.purpose;
@@ -75,7 +89,7 @@ TEST(HzdStudy, ScenarioToleranceReachesEverySimulation) {
   const studies::HzdStudyResult tight = studies::run_hzd_study(small_options());
   for (const auto& u : tight.solver_uses) {
     EXPECT_TRUE(u.overridden) << u.purpose;
-    EXPECT_EQ(u.rtol, u.purpose == "basin" ? 1e-8 : 1e-11) << u.purpose;
+    EXPECT_EQ(u.rtol, u.purpose.rfind("basin", 0) == 0 ? 1e-8 : 1e-11) << u.purpose;
   }
   // The looser tolerance really is used: the orbit's period moves (but stays close).
   ASSERT_TRUE(r.orbit.converged && tight.orbit.converged);

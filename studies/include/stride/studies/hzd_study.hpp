@@ -9,9 +9,10 @@
 /// Claims (tolerances fixed here, before any comparison; "paper" is the closed form):
 ///   hzd.<robot>.delta0_sq  δ0² (eq. (61)) vs the full model's dominant Floquet multiplier, 1e-6
 ///   hzd.<robot>.l1_star    L1* (eq. (60), adaptive quadrature) vs L1 of the full fixed point, 1e-8
-///   hzd.<robot>.basin_rel  s_B (eqs. (62)-(65)) vs the full-model extent along L1⁻, tolerance two
-///                          grid steps relative to |L1*| s_B (one per end)
+///   hzd.<robot>.basin_rel  s_B (eqs. (62)-(65)) vs the full-model extent along L1⁻ between the
+///                          bisected edges (verify_hzd_gait), tolerance KBASIN (see hzd_study.cpp)
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "stride/hybrid/simulator.hpp"
 #include "stride/models/hzd/walker_model.hpp"
 #include "stride/studies/claim.hpp"
+#include "stride/studies/hzd_verification.hpp"
 #include "stride/studies/solver.hpp"
 
 namespace stride::studies {
@@ -35,12 +37,14 @@ struct HzdStudyOptions {
   /// Deviations from `solver` (0: the scenario's): the orbit, its monodromy, the gain sweep and
   /// the contact check along the orbit; and the basin samples.
   ToleranceOverride orbit_tolerances, basin_tolerances;
-  double orbit_newton_tolerance = 1e-10;              ///< Newton's tolerance on the chart residual
-  int basin_points = 81;                              ///< L1⁻ values on the line
-  double basin_lower = 1.5;                           ///< line from basin_lower · L1* ...
-  double basin_upper = 0.45;                          ///< ... to basin_upper · L1* (L1* < 0)
-  int basin_steps = 60;                               ///< returns per sample at most
-  double basin_tolerance = 1e-4;                      ///< converged when |L1 − L1*| ≤ this · |L1*|
+  double orbit_newton_tolerance = 1e-10;  ///< Newton's tolerance on the chart residual
+  int basin_points = 81;                  ///< L1⁻ values on the line
+  double basin_lower = 1.5;               ///< line from basin_lower · L1* ...
+  double basin_upper = 0.45;              ///< ... to basin_upper · L1* (L1* < 0)
+  int basin_steps = 60;                   ///< returns per sample at most
+  double basin_tolerance = 1e-4;          ///< converged when |L1 − L1*| ≤ this · |L1*|
+  int basin_scan_points = 8;              ///< scan samples per side before the edges are bisected
+  double edge_tolerance = 1e-3;           ///< width of each bisected edge bracket relative to |L1*|
   std::vector<double> gain_omegas{10.0, 20.0, 40.0};  ///< ω of the transverse-multiplier sweep
   int threads = 0;                                    ///< 0: all cores
   /// A run of the walker to check for contact violations (the scenario's), sampled every
@@ -52,19 +56,6 @@ struct HzdStudyOptions {
   void validate_settings() const;
   /// validate_settings plus the walker and the robot name.
   void validate() const;
-};
-
-/// Outcome of one sample of the basin line.
-enum class HzdBasinOutcome { kConverged, kFell, kFailed, kNotConverged };
-
-/// One sample of the basin line: L1⁻ on the manifold at θ⁻ and what the full model made of it.
-struct HzdBasinSample {
-  double l1 = 0.0;
-  HzdBasinOutcome outcome = HzdBasinOutcome::kNotConverged;
-  std::string detail;  ///< the failure guard (kFell) or the failure message (kFailed)
-  int steps = 0;
-  /// "converged", "fell: <guard>", "failed: <message>", "not converged".
-  [[nodiscard]] std::string label() const;
 };
 
 /// The dominant and largest transverse multiplier for one gain ω.
@@ -88,10 +79,18 @@ struct HzdStudyResult {
   std::optional<std::vector<models::multibody::ContactViolation>>
       orbit_violations;  ///< empty optional: no orbit
   std::optional<std::vector<models::multibody::ContactViolation>> run_violations;  ///< empty optional: no run
-  std::vector<HzdBasinSample> basin;
+  std::vector<HzdBasinSample> basin;         ///< the basin line (grid of basin_points samples)
   std::optional<double> basin_lo, basin_hi;  ///< the converged run of grid points around L1*
   std::optional<double> basin_rel;           ///< (basin_hi − basin_lo) / |L1*|
   double grid_step = 0.0;
+  /// The basin edges by scan and bisection (verify_hzd_gait; the claim's full-model numbers):
+  /// bracket midpoints, their brackets {converged, not converged}, (hi − lo)/|L1*|, the samples
+  /// used and the note (an edge at the search interval, a non-interval scan).
+  std::optional<double> edge_lo, edge_hi, edge_rel;
+  std::optional<std::array<double, 2>> lo_bracket, hi_bracket;
+  std::string lo_cause, hi_cause;  ///< what ends the basin at each edge (HzdVerification)
+  int edge_evaluations = 0;
+  std::string edge_note;
   hybrid::Vector theta, v0, l1_path;  ///< V0(θ) and L1(θ) on the orbit (figure data)
   std::vector<Claim> claims;
   std::vector<SolverUse> solver_uses;
