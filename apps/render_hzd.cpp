@@ -113,7 +113,8 @@ StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOpt
   md << "- basin line outcomes:";
   for (const auto& [name, n] : outcomes) md << " " << name << " × " << n << ";";
   md << " data `" << out.figure_base << ".json`\n";
-  md << "- basin edges by scan and bisection: " << r.edge_evaluations << " full-model samples"
+  md << "- basin edges by scan and bisection: " << r.edge_evaluations << " full-model samples; ended by "
+     << r.lo_cause << " (lower) and " << r.hi_cause << " (upper)"
      << (r.edge_note.empty() ? std::string() : "; " + r.edge_note) << "\n";
   md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "\n\n";
   md << figure_markdown(out,

@@ -158,7 +158,7 @@ HzdStudyResult run_hzd_study(const HzdStudyOptions& o) {
   r.hi_cause = v.hi_cause;
   r.edge_evaluations = v.basin_evaluations;
   r.edge_note = v.basin_note;
-  // The verification's settings first ("orbit", "contact check along the orbit", "basin"), then
+  // The verification's settings first ("orbit", "contact check along the orbit", "basin edges"), then
   // the study's own.
   SolverLog solvers(o.solver);
 

@@ -139,7 +139,7 @@ void find_basin_edges(const FiveLinkWalker& walker, const HzdVerificationOptions
     const long k = i <= per_side ? i : i - per_side;
     return l1s + (side.end - l1s) * static_cast<double>(k) / per_side;
   };
-  const hybrid::SimulatorOptions simulator = solvers.options("basin", o.basin_tolerances);
+  const hybrid::SimulatorOptions simulator = solvers.options("basin edges", o.basin_tolerances);
   const int workers = static_cast<int>(std::min<long>(analysis::resolve_threads(o.threads), count));
   std::vector<std::unique_ptr<analysis::PoincareMap>> maps;
   for (int w = 0; w < std::max(workers, 2); ++w)

@@ -36,7 +36,8 @@ const ParameterSchema<HzdStudyOptions>& hzd_study_schema() {
               kPositive, 0.5)
         .real("orbit_newton_tolerance", &O::orbit_newton_tolerance, "", "Newton tolerance of the orbits",
               kPositive, 1.0)
-        .count("threads", &O::threads, "", "worker threads of the basin line (0: all cores)", 0, 1024)
+        .count("threads", &O::threads, "",
+               "worker threads of the basin line and the basin-edge scan (0: all cores)", 0, 1024)
         .include(&O::orbit_tolerances,
                  tolerance_schema(owner, "orbit",
                                   "the orbits, their monodromy, the gain sweep, the contact check"))

@@ -10,7 +10,9 @@
 ///   hzd.<robot>.delta0_sq  δ0² (eq. (61)) vs the full model's dominant Floquet multiplier, 1e-6
 ///   hzd.<robot>.l1_star    L1* (eq. (60), adaptive quadrature) vs L1 of the full fixed point, 1e-8
 ///   hzd.<robot>.basin_rel  s_B (eqs. (62)-(65)) vs the full-model extent along L1⁻ between the
-///                          bisected edges (verify_hzd_gait), tolerance KBASIN (see hzd_study.cpp)
+///                          bisected edges (verify_hzd_gait), tolerance 2 · edge_tolerance relative
+///                          to s_B (each edge is a bracket midpoint, within edge_tolerance/2 · |L1*|);
+///                          the basin line (basin_points) is the figure's
 
 #include <array>
 #include <optional>

@@ -107,7 +107,7 @@ struct HzdVerification {
   int basin_evaluations = 0;                  ///< full-model samples used
   std::vector<HzdBasinSample> basin_samples;  ///< every sample, by L1⁻ ascending
   std::string basin_note;  ///< which edge hit the search interval, non-interval scans, or why none
-  std::vector<SolverUse> solver_uses;  ///< "orbit", "contact check along the orbit", "basin"
+  std::vector<SolverUse> solver_uses;  ///< "orbit", "contact check along the orbit", "basin edges"
 };
 
 /// Verifies the gait of `walker` (see the file comment). Never throws for a gait without a
