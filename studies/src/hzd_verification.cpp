@@ -121,8 +121,9 @@ void bisect(BasinSide& side, const FiveLinkWalker& walker, analysis::PoincareMap
   }
   side.edge = 0.5 * (in + out);
   if (side.outside.outcome == HzdBasinOutcome::kNotConverged)
-    side.note = std::string(side.name) + " edge set by basin_steps (" + std::to_string(o.basin_steps) +
-                " returns neither converged nor fell just outside it): raise basin_steps";
+    side.note += std::string(side.note.empty() ? "" : "; ") + side.name + " edge set by basin_steps (" +
+                 std::to_string(o.basin_steps) +
+                 " returns neither converged nor fell just outside it): raise basin_steps";
 }
 
 void find_basin_edges(const FiveLinkWalker& walker, const HzdVerificationOptions& o, SolverLog& solvers,
