@@ -121,8 +121,9 @@ void bisect(BasinSide& side, const FiveLinkWalker& walker, analysis::PoincareMap
   }
   side.edge = 0.5 * (in + out);
   if (side.outside.outcome == HzdBasinOutcome::kNotConverged)
-    side.note = std::string(side.name) + " edge set by basin_steps (" + std::to_string(o.basin_steps) +
-                " returns neither converged nor fell just outside it): raise basin_steps";
+    side.note += std::string(side.note.empty() ? "" : "; ") + side.name + " edge set by basin_steps (" +
+                 std::to_string(o.basin_steps) +
+                 " returns neither converged nor fell just outside it): raise basin_steps";
 }
 
 void find_basin_edges(const FiveLinkWalker& walker, const HzdVerificationOptions& o, SolverLog& solvers,
@@ -139,7 +140,7 @@ void find_basin_edges(const FiveLinkWalker& walker, const HzdVerificationOptions
     const long k = i <= per_side ? i : i - per_side;
     return l1s + (side.end - l1s) * static_cast<double>(k) / per_side;
   };
-  const hybrid::SimulatorOptions simulator = solvers.options("basin", o.basin_tolerances);
+  const hybrid::SimulatorOptions simulator = solvers.options("basin edges", o.basin_tolerances);
   const int workers = static_cast<int>(std::min<long>(analysis::resolve_threads(o.threads), count));
   std::vector<std::unique_ptr<analysis::PoincareMap>> maps;
   for (int w = 0; w < std::max(workers, 2); ++w)
