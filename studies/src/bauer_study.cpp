@@ -11,6 +11,7 @@
 #include "stride/analysis/parallel.hpp"
 #include "stride/models/bauer/swing_leg.hpp"
 #include "stride/models/hzd/test_gait.hpp"
+#include "stride/studies/text.hpp"
 
 namespace stride::studies {
 
@@ -58,6 +59,9 @@ void BauerStudyOptions::validate() const {
     c.couplings.validate();
   }
   if (!(start_speed > 0)) throw std::invalid_argument("bauer study: start_speed must be positive");
+  if (max_speed_halvings < 0 || max_speed_halvings > 6)
+    throw std::invalid_argument("bauer study: max_speed_halvings: expected 0..6, got " +
+                                std::to_string(max_speed_halvings));
   GaitProblemSpec spec;
   spec.degree = degree;
   spec.n_theta = n_theta;
@@ -107,7 +111,10 @@ BauerGaitSolve optimize_bauer_gait(const GaitProblem& problem, const Eigen::Vect
   s.nlp = analysis::solve_nlp(prog, start, options);
   try {
     s.gait = problem.evaluate(s.nlp.x);
-    s.feasible = s.nlp.usable() && s.gait.cycle_exists;
+    // Feasible: a limit cycle that meets every constraint, whether SLSQP converged or stopped at
+    // its evaluation cap (BauerSpeedResult::nlp says which; the report shows it).
+    s.feasible = s.nlp.status != analysis::NlpStatus::kModelError && s.gait.cycle_exists &&
+                 s.gait.max_violation() <= std::max(10.0 * options.constraint_tolerance, 1e-9);
   } catch (const std::invalid_argument& e) {
     s.nlp.message += std::string("; final point not evaluable: ") + e.what();
     s.feasible = false;
@@ -201,7 +208,8 @@ void solve_speed(const BauerStudyOptions& o, const BauerConfiguration& c,
     if (p0.size() != problem.num_parameters()) continue;
     BauerGaitSolve s = optimize_bauer_gait(problem, p0, o.nlp);
     ++slot.result.solves;
-    const bool better = !have || (s.feasible && (!slot.result.feasible || s.gait.energies.c_t < slot.result.gait.energies.c_t));
+    const bool better =
+        !have || (s.feasible && (!slot.result.feasible || s.gait.energies.c_t < slot.result.gait.energies.c_t));
     if (better) {
       slot.p = s.nlp.x;
       slot.result.nlp = std::move(s.nlp);
@@ -215,7 +223,41 @@ void solve_speed(const BauerStudyOptions& o, const BauerConfiguration& c,
   slot.result.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string warm_label(double v) { return "warm start from " + std::to_string(v).substr(0, 4) + " m/s"; }
+std::string speed_text(double v) { return format_rounded(v, 4) + " m/s"; }
+
+// Warm start from the optimum p_from at v_from; if that gives no feasible gait, walk there through
+// intermediate speeds (halving the step up to max_speed_halvings times).
+void solve_chained(const BauerStudyOptions& o, const BauerConfiguration& c,
+                   const std::shared_ptr<const models::multibody::FiveLinkBiped>& biped, double v_from,
+                   const Eigen::VectorXd& p_from, double v, Slot& slot) {
+  solve_speed(o, c, biped, v, {{"warm start from " + speed_text(v_from), p_from}}, slot);
+  int solves = slot.result.solves;
+  double seconds = slot.result.seconds;
+  for (int level = 1; level <= o.max_speed_halvings && !slot.result.feasible; ++level) {
+    const int parts = 1 << level;
+    Eigen::VectorXd p = p_from;
+    bool ok = true;
+    std::string via;
+    for (int k = 1; k < parts && ok; ++k) {
+      const double vk = v_from + (v - v_from) * k / parts;
+      Slot step;
+      solve_speed(o, c, biped, vk, {{"", p}}, step);
+      solves += step.result.solves;
+      seconds += step.result.seconds;
+      ok = step.result.feasible;
+      if (ok) p = step.p;
+      via += (via.empty() ? "" : ", ") + speed_text(vk);
+    }
+    if (!ok) continue;
+    Slot last;
+    solve_speed(o, c, biped, v, {{"warm start from " + speed_text(v_from) + " via " + via, p}}, last);
+    solves += last.result.solves;
+    seconds += last.result.seconds;
+    if (last.result.feasible) slot = std::move(last);
+  }
+  slot.result.solves = solves;
+  slot.result.seconds = seconds;
+}
 
 }  // namespace
 
@@ -246,15 +288,15 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
     solve_speed(o, o.configurations[c], biped, o.speeds[first], {{"test gait (test_gait.hpp)", problem.parameters(design.gait)}},
                 slots[c][first]);
   });
-  // Phase 2: chains outwards, each warm-started from its neighbour (Bauer2016 footnote 8).
+  // Phase 2: chains outwards, each warm-started from its neighbour (Bauer2016 footnote 8); a
+  // failed warm start is retried through intermediate speeds.
   analysis::parallel_for(2L * nc, threads, [&](long task, int) {
     const int c = static_cast<int>(task / 2);
     const bool up = task % 2 == 0;
     for (int i = up ? first + 1 : first - 1; up ? i < ns : i >= 0; i += up ? 1 : -1) {
       const int from = up ? i - 1 : i + 1;
-      if (slots[c][from].p.size() == 0) break;
-      solve_speed(o, o.configurations[c], biped, o.speeds[i], {{warm_label(o.speeds[from]), slots[c][from].p}},
-                  slots[c][i]);
+      if (slots[c][from].p.size() == 0 || !slots[c][from].result.feasible) break;
+      solve_chained(o, o.configurations[c], biped, o.speeds[from], slots[c][from].p, o.speeds[i], slots[c][i]);
     }
   });
   // Phase 3 (multi-start): every other configuration's optimum at the same speed as a start.

@@ -32,7 +32,7 @@ void find_orbit(const FiveLinkWalker& walker, const HzdVerificationOptions& o, S
   oo.both_methods = true;
   oo.tolerance = o.orbit_newton_tolerance;
   r.orbit = analysis::find_periodic_orbit(
-      map, walker.surface_state(walker.gait().theta_minus, 1.05 * *r.l1_star), oo);
+      map, walker.surface_state(walker.gait().theta_minus, o.orbit_guess * *r.l1_star), oo);
   if (!r.orbit.converged) return;
   r.full_l1 = walker.angular_momentum(r.orbit.state);
   r.full_multiplier = r.orbit.floquet.multipliers(0).real();
@@ -206,6 +206,7 @@ void HzdVerificationOptions::validate() const {
   orbit_tolerances.validate("hzd verification: orbit tolerances");
   basin_tolerances.validate("hzd verification: basin tolerances");
   if (!(orbit_newton_tolerance > 0.0)) fail("orbit_newton_tolerance", "> 0", orbit_newton_tolerance);
+  if (!(orbit_guess > 0.5 && orbit_guess < 2.0)) fail("orbit_guess", "a factor in (0.5, 2)", orbit_guess);
   if (!(basin_tolerance > 0.0 && basin_tolerance < 1.0))
     fail("basin_tolerance", "in (0, 1)", basin_tolerance);
   if (basin_steps < 1 || basin_steps > 100000) fail("basin_steps", "an integer in [1, 100000]", basin_steps);

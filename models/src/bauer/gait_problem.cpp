@@ -29,6 +29,9 @@ void GaitProblemSpec::validate() const {
   if (!(max_impact_factor > 0 && max_impact_factor < 1))
     throw std::invalid_argument("gait problem: expected max_impact_factor in (0, 1), got " +
                                 std::to_string(max_impact_factor));
+  if (!(normal_force_margin >= 0 && normal_force_margin < 1) || !(friction_margin >= 0 && friction_margin < friction + 1e-300) ||
+      !(liftoff_margin >= 0 && std::isfinite(liftoff_margin)) || !(clearance_margin >= 0 && clearance_margin < 1))
+    throw std::invalid_argument("gait problem: expected margins normal_force in [0, 1), friction in [0, mu), liftoff >= 0, clearance in [0, 1) m");
   couplings.validate();
   actuator.validate();
 }

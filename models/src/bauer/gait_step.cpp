@@ -66,7 +66,7 @@ Eigen::VectorXd grad(const Dual& x, int p) {
 struct Constants {
   int n = 0;
   double mass = 0, weight = 0, friction = 0, margin2 = 0, max_delta2 = 0, min_span = 0;
-  double v_scale = 0, f_scale = 0, target_speed = 0, clutch_rest = 0;
+  double v_scale = 0, f_scale = 0, target_speed = 0, clutch_rest = 0, normal_margin = 0, liftoff_margin = 0, clearance_margin = 0;
   const CouplingSet* couplings = nullptr;
   const ActuatorModel* actuator = nullptr;
 };
@@ -172,7 +172,7 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
   r.ineq.assign(static_cast<std::size_t>(l.num_inequality), S(0.0));
   const double mg = c.weight;
   for (int i = 0; i < n; ++i) {
-    r.ineq[l.unilateral + i] = -r.f1y[i] / mg;
+    r.ineq[l.unilateral + i] = c.normal_margin - r.f1y[i] / mg;
     r.ineq[l.friction + 2 * i] = (r.f1x[i] - c.friction * r.f1y[i]) / mg;
     r.ineq[l.friction + 2 * i + 1] = (-r.f1x[i] - c.friction * r.f1y[i]) / mg;
     r.ineq[l.knees + 2 * i] = in.q[i](2);
@@ -180,12 +180,15 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
     r.ineq[l.momentum + i] = c.margin2 - ratio[i];
     r.ineq[l.phase_rate + i] = 1e-3 - in.phys[i][kFTheta] * c.f_scale;
   }
-  for (int i = 1; i + 1 < n; ++i) r.ineq[l.clearance + i - 1] = -in.phys[i][kSwingY];
+  for (int i = 1; i + 1 < n; ++i) {
+    const double s = static_cast<double>(i) / (n - 1);
+    r.ineq[l.clearance + i - 1] = c.clearance_margin * 4.0 * s * (1.0 - s) - in.phys[i][kSwingY];
+  }
   const double imp_scale = mg;  // N s per (m g · 1 s)
   r.ineq[l.impulse] = -r.imp_y / imp_scale;
   r.ineq[l.impulse + 1] = (r.imp_x - c.friction * r.imp_y) / imp_scale;
   r.ineq[l.impulse + 2] = (-r.imp_x - c.friction * r.imp_y) / imp_scale;
-  r.ineq[l.liftoff] = -r.liftoff;
+  r.ineq[l.liftoff] = c.liftoff_margin - r.liftoff;
   r.ineq[l.impact_factor] = d2 - c.max_delta2;
   r.ineq[l.impact_factor + 1] = -r.delta0;
   r.ineq[l.potential] = 1e-6 - r.v0_minus / c.v_scale;
@@ -317,7 +320,10 @@ Constants constants(const GaitProblemSpec& s, double clutch_rest) {
   c.n = s.n_theta;
   c.mass = bp.trunk_mass + 2.0 * (bp.thigh_mass + bp.shank_mass);
   c.weight = c.mass * bp.gravity;
-  c.friction = s.friction;
+  c.friction = s.friction - s.friction_margin;  // μ' of the constraints
+  c.normal_margin = s.normal_force_margin;
+  c.liftoff_margin = s.liftoff_margin;
+  c.clearance_margin = s.clearance_margin;
   c.margin2 = s.momentum_margin * s.momentum_margin;
   c.max_delta2 = s.max_impact_factor;
   c.min_span = s.min_phase_span;

@@ -41,18 +41,42 @@ std::vector<double> bauer_paper_speeds();
 
 /// Validated input of run_bauer_study.
 struct BauerStudyOptions {
+  static analysis::NlpOptions default_nlp() {
+    analysis::NlpOptions o;
+    o.max_evaluations = 500;
+    o.ftol_rel = 1e-9;
+    o.xtol_rel = 1e-9;
+    o.constraint_tolerance = 1e-6;
+    return o;
+  }
+  static HzdVerificationOptions default_verification() {
+    HzdVerificationOptions v;
+    v.orbit_tolerances.rtol = 1e-11;
+    v.basin_tolerances.rtol = 1e-8;
+    v.orbit_newton_tolerance = 1e-9;
+    v.orbit_guess = 1.0;  // on the orbit: the optimum's contact margins are small (gait_problem.hpp)
+    return v;
+  }
   std::string scenario = "bauer2016";
   std::vector<BauerConfiguration> configurations = bauer_paper_configurations();
   std::vector<double> speeds = bauer_paper_speeds();  ///< [m/s], increasing
   double start_speed = 1.0;  ///< the chain starts at the listed speed nearest this, from the test gait
   int degree = 21;           ///< n_α (Table 1)
   int n_theta = 401;         ///< n_θ (Table 2)
-  analysis::NlpOptions nlp;  ///< SLSQP stopping rules
-  /// Extra starts per speed: the neighbouring optimum of the OTHER configurations (multi-start);
-  /// the best feasible result is kept and the others are recorded.
-  bool cross_starts = true;
+  /// SLSQP stopping rules: at most 500 evaluations per solve (SLSQP's BFGS converges linearly
+  /// here; c_T then changes by < 0.1 % per 100 evaluations), constraints to 1e-6 in their scaled
+  /// units (gait_problem.hpp: 0.8 mN per N of weight, µm, µrad, µm/s).
+  analysis::NlpOptions nlp = default_nlp();
+  /// When a warm start fails (no feasible point), retry through intermediate speeds: halve the
+  /// speed step up to this many times (a continuation in v̄).
+  int max_speed_halvings = 3;
+  /// Multi-start: also re-solve every speed from the other configurations' optimum at that speed
+  /// and keep the best feasible result (doubles the cost; off by default).
+  bool cross_starts = false;
   bool verify = true;                  ///< full-model verification of every optimized gait
-  HzdVerificationOptions verification; ///< its settings
+  /// Its settings; the defaults deviate from the scenario's [solver] as the HZD scenarios do: the
+  /// orbit and its monodromy at rtol 1e-11, the basin samples at 1e-8, Newton to 1e-9.
+  HzdVerificationOptions verification = default_verification();
   int threads = 0;                     ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.
   void validate() const;
@@ -67,7 +91,9 @@ struct BauerSpeedResult {
   std::string start;               ///< where its start came from ("test gait", "warm 1.2 m/s", ...)
   int solves = 0;                  ///< solves tried at this speed (multi-start)
   double seconds = 0;              ///< wall time of the solves [s]
-  bool feasible = false;           ///< the solve is usable and the cycle exists
+  /// The kept point has a limit cycle and meets every constraint (to 10× the NLP tolerance);
+  /// `nlp.status` says whether SLSQP converged or stopped at its evaluation cap.
+  bool feasible = false;
   models::bauer::GaitValues gait;  ///< the limit cycle (n_θ samples)
   // Derived, Bauer2016 Sec. 4.1 (angles in degrees):
   double trunk_max_deg = 0;   ///< max forward trunk inclination −q5 over the step
@@ -99,7 +125,7 @@ struct BauerStudyResult {
   [[nodiscard]] const BauerConfigurationResult* find(const std::string& id) const;
 };
 
-/// Optimizes one gait from p0 (SLSQP) and evaluates the result.
+/// Optimizes one gait from p0 (SLSQP) and evaluates the result; `feasible` as in BauerSpeedResult.
 struct BauerGaitSolve {
   analysis::NlpResult nlp;
   models::bauer::GaitValues gait;

@@ -65,6 +65,10 @@ struct HzdVerificationOptions {
   /// of the basin samples (see solver.hpp).
   ToleranceOverride orbit_tolerances, basin_tolerances;
   double orbit_newton_tolerance = 1e-10;  ///< Newton's tolerance on the chart residual
+  /// Newton starts on the manifold at θ⁻ with L1⁻ = orbit_guess · L1* (closed form): 1.05 tests
+  /// that the full model finds the orbit from off it; optimized gaits whose contact constraints
+  /// are active on the orbit need a start on it (1.0), or the first step leaves the friction cone.
+  double orbit_guess = 1.05;
   bool basin = true;                      ///< compute the full-model basin edges
   double basin_tolerance = 1e-4;          ///< converged when |L1 − L1*| ≤ this · |L1*|
   int basin_steps = 60;                   ///< returns per sample at most

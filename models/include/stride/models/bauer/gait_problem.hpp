@@ -64,6 +64,18 @@ struct GaitProblemSpec {
   double momentum_margin = 0.1;
   double min_phase_span = 0.05;  ///< θ⁺ − θ⁻ ≥ this [rad] (θ strictly decreasing, eq. (8))
   double max_impact_factor = 0.999;  ///< δ0² ≤ this (a stable fixed point, eq. (61))
+  /// Design margins on the contact conditions, so that the optimum does not lie ON the full
+  /// model's failure guards (a verification started on the orbit would then graze them):
+  /// F1y ≥ normal_force_margin · m g, |F1x| ≤ (μ0 − friction_margin) F1y (also for F̂2), and the
+  /// old stance foot lifting off at ṙ2y(θ⁺) ≥ liftoff_margin [m/s]. Zero gives eqs. (69)-(71)
+  /// exactly.
+  double normal_force_margin = 0.01;
+  double friction_margin = 0.01;
+  double liftoff_margin = 0.02;
+  /// The swing foot stays above clearance_margin · 4 s (1 − s) [m] at the samples (s the step
+  /// fraction): zero at touchdown and lift-off, the margin at mid-step, so that the continuous
+  /// foot path between samples does not scuff the ground (eq. (72) asks r2y ≥ 0 at the samples).
+  double clearance_margin = 0.002;
   /// \throws std::invalid_argument on a degree < 3, n_θ < 3, non-positive speed, μ0 < 0, margins
   ///         out of range, or invalid couplings/actuator.
   void validate() const;
@@ -71,12 +83,12 @@ struct GaitProblemSpec {
 
 /// The inequality constraints c ≤ 0, in this order (forces in units of the weight m g, impulses
 /// in m g·s, heights in m, velocities in m/s, angles in rad):
-///   n   −F1y/(mg)                        unilateral stance contact, eq. (69)
-///   n   (|F1x| − μ F1y)/(mg) as two rows  ±F1x − μ F1y each (2n rows), eq. (70)
-///   n−2 −r2y at the interior samples      no ground penetration, eq. (72)
+///   n   margin − F1y/(mg)                 unilateral stance contact, eq. (69)
+///   2n  (±F1x − μ' F1y)/(mg)              friction, eq. (70), μ' = μ0 − friction_margin
+///   n−2 h(s) − r2y at the interior samples no ground penetration, eq. (72), h = clearance profile
 ///   2n  q3, q4                           no knee hyperextension, eq. (73)
-///   3   −F̂2y, ±F̂2x − μ F̂2y               the impact impulse, eqs. (69)-(70)
-///   1   −ṙ2y(θ⁺)                          the old stance foot lifts off, eq. (71)
+///   3   −F̂2y, ±F̂2x − μ' F̂2y              the impact impulse, eqs. (69)-(70)
+///   1   liftoff_margin − ṙ2y(θ⁺)           the old stance foot lifts off, eq. (71)
 ///   2   δ0² − max_impact_factor, −δ0      a stable fixed point exists, L1 keeps its sign, eqs. (58)-(61)
 ///   1   (1e-6 − V0(θ⁻))/|V0 scale|         the step gains momentum, eq. (60)
 ///   n   margin² − L1(θ_i)²/L1⁻*²           the step completes, eq. (55)
