@@ -94,6 +94,23 @@ void BM_BauerWarmStartedOptimization(benchmark::State& state) {
 }
 BENCHMARK(BM_BauerWarmStartedOptimization)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3);
 
+// The whole sweep of one robot (13 speeds, no coupling, no verification) on 1 and 2 threads: the
+// chains up and down from 1.0 m/s run in parallel; the results must be identical.
+void BM_BauerSweep(benchmark::State& state) {
+  stride::studies::BauerStudyOptions o;
+  o.configurations = {stride::studies::bauer_paper_configurations().front()};
+  o.verify = false;
+  o.threads = static_cast<int>(state.range(0));
+  double ct = 0;
+  for (auto _ : state) {
+    const auto r = stride::studies::run_bauer_study(o);
+    ct = r.configurations.front().ct_mean.value_or(-1.0);
+    benchmark::DoNotOptimize(ct);
+  }
+  state.counters["ct_mean"] = ct;
+}
+BENCHMARK(BM_BauerSweep)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -35,7 +35,9 @@ void find_orbit(const FiveLinkWalker& walker, const HzdVerificationOptions& o, S
       map, walker.surface_state(walker.gait().theta_minus, o.orbit_guess * *r.l1_star), oo);
   if (!r.orbit.converged) return;
   r.full_l1 = walker.angular_momentum(r.orbit.state);
-  r.full_multiplier = r.orbit.floquet.multipliers(0).real();
+  if (r.orbit.floquet.multipliers.size() > 0) r.full_multiplier = r.orbit.floquet.multipliers(0).real();
+  // The second monodromy may be missing (its run fell or failed): then there is no fd multiplier.
+  if (r.orbit.monodromy_other.rows() == 0 || !r.orbit.monodromy_other.allFinite()) return;
   Eigen::EigenSolver<Eigen::MatrixXd> es(r.orbit.monodromy_other);
   r.fd_eigenvalues = es.eigenvalues();
   std::sort(r.fd_eigenvalues.data(), r.fd_eigenvalues.data() + r.fd_eigenvalues.size(),
@@ -111,7 +113,7 @@ void bisect(BasinSide& side, const FiveLinkWalker& walker, analysis::PoincareMap
   auto& [in, out] = *side.bracket;
   while (std::abs(out - in) > o.edge_tolerance * std::abs(l1_star)) {
     const double mid = 0.5 * (in + out);
-    side.bisected.push_back(classify_hzd_sample(walker, map, mid, l1_star, o.basin_steps, o.basin_tolerance));
+    side.bisected.push_back(classify_hzd_sample(walker, map, mid, l1_star, o.basin_steps, o.basin_tolerance, o.basin_contraction));
     if (converged(side.bisected.back())) {
       in = mid;
     } else {
@@ -149,7 +151,7 @@ void find_basin_edges(const FiveLinkWalker& walker, const HzdVerificationOptions
   std::vector<HzdBasinSample> scan(static_cast<std::size_t>(count));
   analysis::parallel_for(count, workers, [&](long i, int worker) {
     scan[static_cast<std::size_t>(i)] = classify_hzd_sample(
-        walker, *maps[static_cast<std::size_t>(worker)], scan_l1(i), l1s, o.basin_steps, o.basin_tolerance);
+        walker, *maps[static_cast<std::size_t>(worker)], scan_l1(i), l1s, o.basin_steps, o.basin_tolerance, o.basin_contraction);
   });
   r.basin_samples = scan;
   if (!converged(scan[0])) {
@@ -207,6 +209,8 @@ void HzdVerificationOptions::validate() const {
   basin_tolerances.validate("hzd verification: basin tolerances");
   if (!(orbit_newton_tolerance > 0.0)) fail("orbit_newton_tolerance", "> 0", orbit_newton_tolerance);
   if (!(orbit_guess > 0.5 && orbit_guess < 2.0)) fail("orbit_guess", "a factor in (0.5, 2)", orbit_guess);
+  if (!(basin_contraction >= 0.0 && basin_contraction < 1.0))
+    fail("basin_contraction", "in [0, 1)", basin_contraction);
   if (!(basin_tolerance > 0.0 && basin_tolerance < 1.0))
     fail("basin_tolerance", "in (0, 1)", basin_tolerance);
   if (basin_steps < 1 || basin_steps > 100000) fail("basin_steps", "an integer in [1, 100000]", basin_steps);
@@ -235,7 +239,7 @@ analysis::PoincareOptions hzd_map_options(const hybrid::SimulatorOptions& simula
 }
 
 HzdBasinSample classify_hzd_sample(const FiveLinkWalker& walker, analysis::PoincareMap& map, double l1,
-                                   double l1_star, int max_steps, double tolerance) {
+                                   double l1_star, int max_steps, double tolerance, double contraction) {
   HzdBasinSample s;
   s.l1 = l1;
   Eigen::VectorXd x = walker.surface_state(walker.gait().theta_minus, l1);
@@ -252,8 +256,14 @@ HzdBasinSample classify_hzd_sample(const FiveLinkWalker& walker, analysis::Poinc
       return s;
     }
     x = r.state;
-    if (std::abs(walker.angular_momentum(x) - l1_star) <= tolerance * std::abs(l1_star)) {
+    const double deviation = std::abs(walker.angular_momentum(x) - l1_star);
+    if (deviation <= tolerance * std::abs(l1_star)) {
       s.outcome = HzdBasinOutcome::kConverged;
+      return s;
+    }
+    if (contraction > 0.0 && s.steps >= 2 && deviation <= contraction * std::abs(l1 - l1_star)) {
+      s.outcome = HzdBasinOutcome::kConverged;
+      s.detail = "contracted";
       return s;
     }
   }

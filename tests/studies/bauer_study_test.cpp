@@ -59,11 +59,15 @@ TEST(BauerStudy, OptimizesBelowTheStartGaitWithEveryConstraintHeld) {
   for (const auto& c : r.configurations)
     for (const auto& s : c.speeds) {
       ASSERT_TRUE(s.feasible) << c.configuration.id << " " << s.speed << ": " << s.nlp.message;
-      EXPECT_LE(s.gait.max_violation(), 1e-7) << c.configuration.id << " " << s.speed;
-      EXPECT_NEAR(s.gait.speed, s.speed, 1e-6);
-      EXPECT_NEAR(s.gait.swing_foot(1, s.gait.swing_foot.cols() - 1), 0.0, 1e-7);
-      EXPECT_GT(s.gait.stance_force.row(1).minCoeff(), -1e-6);
-      EXPECT_LE(s.gait.q.row(2).maxCoeff(), 1e-7);  // no knee hyperextension, eq. (73)
+      // Every constraint within 10× SLSQP's tolerance (1e-6 in the scaled units of gait_problem.hpp).
+      const double tol = 10 * small(1).nlp.constraint_tolerance;
+      EXPECT_LE(s.gait.max_violation(), tol) << c.configuration.id << " " << s.speed;
+      EXPECT_NEAR(s.gait.speed, s.speed, tol);                                      // eq. (67)
+      EXPECT_NEAR(s.gait.swing_foot(1, s.gait.swing_foot.cols() - 1), 0.0, tol);     // eq. (68)
+      const double weight = 80.0 * 9.81;
+      EXPECT_GT(s.gait.stance_force.row(1).minCoeff(), (0.01 - tol) * weight);       // eq. (69) + margin
+      EXPECT_LE(s.gait.q.bottomRows(3).topRows(2).maxCoeff(), tol);                  // eq. (73)
+      EXPECT_GT(s.gait.liftoff_velocity, 0.02 - tol);                                // eq. (71) + margin
     }
 }
 

@@ -55,6 +55,9 @@ struct BauerStudyOptions {
     v.basin_tolerances.rtol = 1e-8;
     v.orbit_newton_tolerance = 1e-9;
     v.orbit_guess = 1.0;  // on the orbit: the optimum's contact margins are small (gait_problem.hpp)
+    // δ0² up to 0.995 with coupling: a sample needs ~1000 returns to reach 1e-4 of L1*; count it
+    // as converged once its deviation has shrunk by 10 % without a fall (hzd_verification.hpp).
+    v.basin_contraction = 0.9;
     return v;
   }
   std::string scenario = "bauer2016";
@@ -75,7 +78,8 @@ struct BauerStudyOptions {
   bool cross_starts = false;
   bool verify = true;                  ///< full-model verification of every optimized gait
   /// Its settings; the defaults deviate from the scenario's [solver] as the HZD scenarios do: the
-  /// orbit and its monodromy at rtol 1e-11, the basin samples at 1e-8, Newton to 1e-9.
+  /// orbit and its monodromy at rtol 1e-11, the basin samples at 1e-8, Newton to 1e-9, and basin
+  /// samples classified by contraction (0.9).
   HzdVerificationOptions verification = default_verification();
   int threads = 0;                     ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.

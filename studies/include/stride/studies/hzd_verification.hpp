@@ -72,6 +72,12 @@ struct HzdVerificationOptions {
   bool basin = true;                      ///< compute the full-model basin edges
   double basin_tolerance = 1e-4;          ///< converged when |L1 − L1*| ≤ this · |L1*|
   int basin_steps = 60;                   ///< returns per sample at most
+  /// > 0: a sample also counts as converged once, after ≥ 2 returns without a failure, its
+  /// |L1 − L1*| has shrunk to this fraction of the start's (label "converged", detail
+  /// "contracted"). For gaits with δ0² near 1, whose samples need hundreds of returns to reach
+  /// basin_tolerance; valid where the map is monotone and a sample outside the basin falls within
+  /// its first returns (the HZD walkers: the guards end it). 0: off.
+  double basin_contraction = 0.0;
   /// Search interval [basin_lower · L1*, basin_upper · L1*] (L1* < 0, so basin_lower > 1 >
   /// basin_upper > 0 puts L1* inside).
   double basin_lower = 1.5, basin_upper = 0.45;
@@ -130,7 +136,8 @@ analysis::PoincareOptions hzd_map_options(const hybrid::SimulatorOptions& simula
 /// Classifies one basin sample (file comment): from walker.surface_state(θ⁻, l1), at most
 /// `max_steps` returns of `map`, converged when |L1 − l1_star| ≤ tolerance·|l1_star|.
 HzdBasinSample classify_hzd_sample(const models::hzd::FiveLinkWalker& walker, analysis::PoincareMap& map,
-                                   double l1, double l1_star, int max_steps, double tolerance);
+                                   double l1, double l1_star, int max_steps, double tolerance,
+                                   double contraction = 0.0);
 
 /// Contact and posture violations (Bauer2016 eqs. (21)-(24)) along a run of `walker`, sampled
 /// every `dt` [s] between the events, plus every impact of the run.
