@@ -48,9 +48,7 @@ nlohmann::json figure_data(const studies::BauerStudyResult& r) {
     cj["f_ds"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.f_ds); });
     cj["f_sm0"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.f_sm0); });
     cj["delta0_sq"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.delta0_sq); });
-    cj["full_multiplier"] = series(c, [](const BauerSpeedResult& s) {
-      return s.verification ? s.verification->full_multiplier : std::nullopt;
-    });
+    cj["full_multiplier"] = series(c, [](const BauerSpeedResult& s) { return s.zd_multiplier; });
     cj["basin_closed"] = series(c, [](const BauerSpeedResult& s) {
       return s.verification ? s.verification->adaptive.basin_rel : std::nullopt;
     });
@@ -107,8 +105,8 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
        << format_optional(c.ct_mean, 5) << ", ē_stat = " << format_optional(c.estat_mean, 5)
        << " (means over 0.4 … 2.2 m/s, eq. (74))\n\n";
     md << "| v̄ [m/s] | SLSQP | evals | c_T | e_stat | step [m] | T [s] | trunk max [°] | knee brake [°] | f_DS [Hz] "
-          "| f_SM0 [Hz] | δ0² closed | full-model multiplier | s_B closed | s_B full | contact violations | start "
-          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "| f_SM0 [Hz] | δ0² closed | full model: zero-dynamics multiplier | max abs | s_B closed | s_B full | contact "
+          "violations | start |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : c.speeds) {
       const bool ok = s.feasible;
       md << "| " << format_rounded(s.speed, 3) << " | " << analysis::to_string(s.nlp.status)
@@ -121,7 +119,7 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
          << format_optional(opt_if(ok, s.knee_brake_deg), 3) << " | " << format_optional(opt_if(ok, s.f_ds), 4)
          << " | " << format_optional(opt_if(ok, s.f_sm0), 4) << " | "
          << format_optional(opt_if(ok, s.delta0_sq), 6) << " | "
-         << format_optional(s.verification ? s.verification->full_multiplier : std::nullopt, 6) << " | "
+         << format_optional(s.zd_multiplier, 6) << " | " << format_optional(s.max_abs_multiplier, 4) << " | "
          << format_optional(s.verification ? s.verification->adaptive.basin_rel : std::nullopt, 4) << " | "
          << format_optional(s.verification ? s.verification->basin_rel : std::nullopt, 4) << " | "
          << violations(s) << " | " << s.start << " |\n";

@@ -45,19 +45,29 @@ std::optional<double> saving(std::optional<double> without, std::optional<double
   return 1.0 - *with / *without;
 }
 
-// Max over speeds of the full-model dominant multiplier (empty if any gait was not verified).
+// Max over speeds of the full model's zero-dynamics multiplier (empty if a gait was not verified).
 std::optional<double> max_multiplier(const BauerConfigurationResult* c, std::string& note) {
   if (!c) return std::nullopt;
-  double worst = 0, worst_closed = 0;
-  int n = 0;
+  double worst = 0, worst_closed = 0, worst_all = 0, worst_all_speed = 0;
+  int n = 0, unstable = 0;
   for (const auto& s : c->speeds) {
-    if (!s.verification || !s.verification->full_multiplier) return std::nullopt;
-    worst = std::max(worst, std::abs(*s.verification->full_multiplier));
+    if (!s.zd_multiplier || !s.max_abs_multiplier) return std::nullopt;
+    worst = std::max(worst, std::abs(*s.zd_multiplier));
     worst_closed = std::max(worst_closed, s.delta0_sq);
+    if (*s.max_abs_multiplier > worst_all) {
+      worst_all = *s.max_abs_multiplier;
+      worst_all_speed = s.speed;
+    }
+    if (*s.max_abs_multiplier >= 1.0) ++unstable;
     ++n;
   }
-  note = "max over " + std::to_string(n) + " speeds of the full model's dominant multiplier (variational); closed-form "
-         "max δ0² = " + format_rounded(worst_closed, 6);
+  note = "max over " + std::to_string(n) + " speeds of the full model's zero-dynamics multiplier (the one nearest "
+         "δ0², variational monodromy); closed-form max δ0² = " + format_rounded(worst_closed, 6) +
+         "; largest |λ| of all multipliers " + format_rounded(worst_all, 4) + " at " +
+         format_rounded(worst_all_speed, 3) + " m/s" +
+         (unstable > 0 ? ": the full closed loop (PD gains ω = max(20, 5/T) rad/s, ζ = 1) is UNSTABLE at " +
+                             std::to_string(unstable) + " speeds through its transverse dynamics"
+                       : ": the full closed loop is stable at every speed");
   return n > 0 ? std::optional<double>(worst) : std::nullopt;
 }
 
@@ -138,23 +148,29 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
               std::to_string(both) + " speeds (paper: all)";
     }
     r.claims.push_back(bound_claim("bauer." + c->configuration.id + ".max_multiplier", sc,
-                                   "δ0² < 1 at every speed: max dominant Floquet multiplier, full model (Fig. 25)", m,
+                                   "δ0² < 1 at every speed: max zero-dynamics Floquet multiplier, full model (Fig. 25)", m,
                                    1.0, "", note));
   }
   if (lsls) {
+    // Bauer2016 Fig. 26 is the closed form of eqs. (62)-(65) on its optima; ours is the same on our
+    // optima, and the full model's basin (edges by bisection) is the independent check.
     std::optional<double> full, closed;
     bool all = true;
+    int unstable = 0;
     for (const auto& s : lsls->speeds) {
-      if (!s.verification || !s.verification->basin_rel || !s.verification->adaptive.basin_rel) {
+      if (!s.verification || !s.verification->adaptive.basin_rel) {
         all = false;
         continue;
       }
-      full = std::min(full.value_or(1e300), *s.verification->basin_rel);
       closed = std::min(closed.value_or(1e300), *s.verification->adaptive.basin_rel);
+      if (s.max_abs_multiplier && *s.max_abs_multiplier >= 1.0) ++unstable;
+      else if (s.verification->basin_rel) full = std::min(full.value_or(1e300), *s.verification->basin_rel);
     }
-    push("bauer.lsls.basin_min", "minimum relative basin size s_B over the speeds with ls_ls (Fig. 26)", 0.846,
-         all ? full : std::nullopt, "", 0.05,
-         "full-model basin edges by bisection; closed form (eqs. (62)-(65)) minimum " + format_optional(closed, 4));
+    push("bauer.lsls.basin_min", "minimum relative basin size s_B over the speeds with ls_ls (eqs. (62)-(65), Fig. 26)",
+         0.846, all ? closed : std::nullopt, "", 0.05,
+         "closed form on Stride's optima; full-model basin edges by bisection give a minimum of " +
+             format_optional(full, 4) + " over the speeds where the full closed loop is stable" +
+             (unstable > 0 ? " (" + std::to_string(unstable) + " speeds excluded: transverse |λ| ≥ 1)" : std::string()));
   }
 }
 

@@ -59,6 +59,8 @@ void BauerStudyOptions::validate() const {
     c.couplings.validate();
   }
   if (!(start_speed > 0)) throw std::invalid_argument("bauer study: start_speed must be positive");
+  if (!(gain_omega > 0) || !(gain_periods >= 0))
+    throw std::invalid_argument("bauer study: expected gain_omega > 0 and gain_periods >= 0");
   if (max_speed_halvings < 0 || max_speed_halvings > 6)
     throw std::invalid_argument("bauer study: max_speed_halvings: expected 0..6, got " +
                                 std::to_string(max_speed_halvings));
@@ -331,10 +333,19 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
       BauerSpeedResult& s = r.configurations[task / ns].speeds[task % ns];
       if (!s.feasible) return;
       models::hzd::WalkerOptions wo;
+      s.gain_omega = std::max(o.gain_omega, o.gain_periods / s.gait.step_time);
+      wo.gains = models::control::PdGains::second_order(4, s.gain_omega, 1.0);
       wo.passive = models::bauer::tree_coupling_force(r.configurations[task / ns].configuration.couplings,
                                                       s.gait.gait.alpha(2, 0));
       const models::hzd::FiveLinkWalker walker(biped, s.gait.gait, wo);
       s.verification = verify_hzd_gait(walker, vo);
+      const Eigen::VectorXcd& mu = s.verification->orbit.floquet.multipliers;
+      if (s.verification->orbit.converged && mu.size() > 0) {
+        Eigen::Index k = 0;
+        (mu.array() - s.delta0_sq).abs().minCoeff(&k);
+        s.zd_multiplier = mu(k).real();
+        s.max_abs_multiplier = mu.cwiseAbs().maxCoeff();
+      }
     });
     r.solver_uses.push_back({"bauer full-model verification", vo.solver.rtol, vo.solver.atol, vo.solver.backend, false});
   }

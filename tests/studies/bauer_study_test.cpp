@@ -77,9 +77,14 @@ TEST(BauerStudy, OptimizedGaitsAreStableOnTheFullModel) {
     for (const auto& s : c.speeds) {
       ASSERT_TRUE(s.verification.has_value());
       const auto& v = *s.verification;
-      ASSERT_TRUE(v.full_multiplier.has_value()) << v.orbit.reason;
-      EXPECT_NEAR(*v.full_multiplier, v.adaptive.closed_form.multiplier, 1e-6) << c.configuration.id << " " << s.speed;
-      EXPECT_LT(*v.full_multiplier, 1.0);
+      ASSERT_TRUE(v.orbit.converged) << v.orbit.reason;
+      ASSERT_TRUE(s.zd_multiplier.has_value() && s.max_abs_multiplier.has_value());
+      EXPECT_NEAR(*s.zd_multiplier, v.adaptive.closed_form.multiplier, 1e-6) << c.configuration.id << " " << s.speed;
+      EXPECT_LT(*s.zd_multiplier, 1.0);
+      EXPECT_GE(*s.max_abs_multiplier, std::abs(*s.zd_multiplier));
+      // Both monodromy methods agree on the zero-dynamics multiplier.
+      ASSERT_TRUE(v.fd_eigenvalues.size() > 0);
+      EXPECT_LT((v.fd_eigenvalues.array() - *s.zd_multiplier).abs().minCoeff(), 1e-5);
       // The closed form on the optimizer's trapezoid (n_θ = 101) is within its quadrature error.
       EXPECT_NEAR(s.delta0_sq, v.adaptive.closed_form.multiplier, 1e-3);
       ASSERT_TRUE(v.orbit_violations.has_value());

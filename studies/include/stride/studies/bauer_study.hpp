@@ -53,7 +53,7 @@ struct BauerStudyOptions {
     HzdVerificationOptions v;
     v.orbit_tolerances.rtol = 1e-11;
     v.basin_tolerances.rtol = 1e-8;
-    v.orbit_newton_tolerance = 1e-9;
+    v.orbit_newton_tolerance = 1e-8;  // the map's noise floor at rtol 1e-11 is ~1e-9
     v.orbit_guess = 1.0;  // on the orbit: the optimum's contact margins are small (gait_problem.hpp)
     // δ0² up to 0.995 with coupling: a sample needs ~1000 returns to reach 1e-4 of L1*; count it
     // as converged once its deviation has shrunk by 10 % without a fall (hzd_verification.hpp).
@@ -78,9 +78,15 @@ struct BauerStudyOptions {
   bool cross_starts = false;
   bool verify = true;                  ///< full-model verification of every optimized gait
   /// Its settings; the defaults deviate from the scenario's [solver] as the HZD scenarios do: the
-  /// orbit and its monodromy at rtol 1e-11, the basin samples at 1e-8, Newton to 1e-9, and basin
+  /// orbit and its monodromy at rtol 1e-11, the basin samples at 1e-8, Newton to 1e-8, and basin
   /// samples classified by contraction (0.9).
   HzdVerificationOptions verification = default_verification();
+  /// PD gains of the full-model verification, K_P = ω² I, K_D = 2ω I (the paper gives none; the
+  /// zero dynamics do not depend on them, the transverse multipliers do): ω = max(gain_omega,
+  /// gain_periods / T) so that the tracking errors decay over ω T ≥ gain_periods before each
+  /// impact, also for the short steps (T ≈ 0.11 s) of the coupled robot.
+  double gain_omega = 20.0;    ///< [rad/s]
+  double gain_periods = 5.0;
   int threads = 0;                     ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.
   void validate() const;
@@ -110,6 +116,11 @@ struct BauerSpeedResult {
   /// knee, hip, head, swing knee, swing foot [m], stance foot at the origin.
   std::vector<std::array<Eigen::Vector2d, 6>> frames;
   std::optional<HzdVerification> verification;  ///< full model (when verify)
+  /// Full model: the multiplier nearest the closed-form δ0² (the zero dynamics'; Bauer2016 Fig. 25
+  /// compares this one) and the largest |λ| of all (the transverse ones under the PD gains,
+  /// ω = 20 rad/s, ζ = 1: they decide whether the full closed loop is stable at all).
+  std::optional<double> zd_multiplier, max_abs_multiplier;
+  double gain_omega = 0;  ///< ω of the verification's PD gains [rad/s]
 };
 
 /// One robot over all speeds.
