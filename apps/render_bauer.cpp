@@ -34,17 +34,23 @@ nlohmann::json figure_data(const studies::BauerStudyResult& r) {
     cj["speeds"] = nlohmann::json::array();
     for (const auto& s : c.speeds) cj["speeds"].push_back(s.speed);
     cj["ct"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.c_t); });
-    cj["e_mech_plus"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_mech_plus); });
+    cj["e_mech_plus"] =
+        series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_mech_plus); });
     cj["e_mech_minus"] =
         series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_mech_minus); });
-    cj["e_imp"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_imp); });
-    cj["e_stat"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_stat); });
-    cj["step_length"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.step_length); });
-    cj["trunk_max_deg"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.trunk_max_deg); });
-    cj["knee_plus_deg"] =
-        series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.q(2, 0) * 180.0 / M_PI); });
-    cj["knee_min_deg"] = series(
-        c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.q.row(2).minCoeff() * 180.0 / M_PI); });
+    cj["e_imp"] =
+        series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_imp); });
+    cj["e_stat"] =
+        series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.energies.e_stat); });
+    cj["step_length"] =
+        series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.step_length); });
+    cj["trunk_max_deg"] =
+        series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.trunk_max_deg); });
+    cj["knee_plus_deg"] = series(
+        c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.gait.q(2, 0) * 180.0 / M_PI); });
+    cj["knee_min_deg"] = series(c, [](const BauerSpeedResult& s) {
+      return opt_if(s.feasible, s.gait.q.row(2).minCoeff() * 180.0 / M_PI);
+    });
     cj["f_ds"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.f_ds); });
     cj["f_sm0"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.f_sm0); });
     cj["delta0_sq"] = series(c, [](const BauerSpeedResult& s) { return opt_if(s.feasible, s.delta0_sq); });
@@ -70,10 +76,19 @@ nlohmann::json figure_data(const studies::BauerStudyResult& r) {
     }
     j["configurations"].push_back(cj);
   }
-  j["paper"] = {{"noec", {{"ct_mean", 0.0654}, {"step_2p3", 0.661}, {"trunk_0p3", 1.09}, {"trunk_2p3", 24.5},
-                          {"fsm_2p3", 0.672}}},
-                {"lsls", {{"ct_mean", 0.0130}, {"step_2p3", 0.249}, {"trunk_0p3", 0.68}, {"trunk_2p3", 13.8},
-                          {"fsm_2p3", 4.44}, {"basin_min", 0.846}}}};
+  j["paper"] = {{"noec",
+                 {{"ct_mean", 0.0654},
+                  {"step_2p3", 0.661},
+                  {"trunk_0p3", 1.09},
+                  {"trunk_2p3", 24.5},
+                  {"fsm_2p3", 0.672}}},
+                {"lsls",
+                 {{"ct_mean", 0.0130},
+                  {"step_2p3", 0.249},
+                  {"trunk_0p3", 0.68},
+                  {"trunk_2p3", 13.8},
+                  {"fsm_2p3", 4.44},
+                  {"basin_min", 0.846}}}};
   return j;
 }
 
@@ -94,18 +109,24 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
   md << "Each gait minimizes the cost of transport c_T (eq. (66)) over the " << 4 * (o.degree - 1) + 1
      << " Bézier parameters (degree n_α = " << o.degree << ", eq. (43)) subject to eqs. (67)-(73), on the "
      << "closed-form HZD limit cycle with n_θ = " << o.n_theta << " samples (Table 2), by NLopt's SLSQP with "
-     << "exact gradients (forward AD through the quadrature; `models/bauer/gait_problem.hpp`). The chain starts "
+     << "exact gradients (forward AD through the quadrature; `models/bauer/gait_problem.hpp`). The chain "
+        "starts "
      << "from the hand-built test gait at " << format_rounded(o.start_speed, 3)
-     << " m/s and warm-starts each speed from its neighbour" << (o.cross_starts ? "; every speed is also re-solved from the other robot's optimum and the better feasible optimum is kept" : "")
+     << " m/s and warm-starts each speed from its neighbour"
+     << (o.cross_starts ? "; every speed is also re-solved from the other robot's optimum and the better "
+                          "feasible optimum is kept"
+                        : "")
      << ". Every optimized gait is then verified on the full 10-state closed loop (Poincaré map at impact, "
      << "both monodromy methods, contact checks along one period, basin edges along L1⁻ by bisection). Study "
      << "wall time " << format_rounded(r.seconds, 4) << " s.\n\n";
   for (const auto& c : r.configurations) {
-    md << "**" << c.configuration.label << "** (`" << c.configuration.id << "`): c̄_T = "
-       << format_optional(c.ct_mean, 5) << ", ē_stat = " << format_optional(c.estat_mean, 5)
+    md << "**" << c.configuration.label << "** (`" << c.configuration.id
+       << "`): c̄_T = " << format_optional(c.ct_mean, 5) << ", ē_stat = " << format_optional(c.estat_mean, 5)
        << " (means over 0.4 … 2.2 m/s, eq. (74))\n\n";
-    md << "| v̄ [m/s] | SLSQP | evals | c_T | e_stat | step [m] | T [s] | trunk max [°] | knee brake [°] | f_DS [Hz] "
-          "| f_SM0 [Hz] | δ0² closed | full model: zero-dynamics multiplier | max abs | s_B closed | s_B full | contact "
+    md << "| v̄ [m/s] | SLSQP | evals | c_T | e_stat | step [m] | T [s] | trunk max [°] | knee brake [°] | "
+          "f_DS [Hz] "
+          "| f_SM0 [Hz] | δ0² closed | full model: zero-dynamics multiplier | max abs | s_B closed | s_B "
+          "full | contact "
           "violations | start |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : c.speeds) {
       const bool ok = s.feasible;
@@ -116,19 +137,25 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
          << format_optional(opt_if(ok, s.gait.step_length), 4) << " | "
          << format_optional(opt_if(ok, s.gait.step_time), 4) << " | "
          << format_optional(opt_if(ok, s.trunk_max_deg), 3) << " | "
-         << format_optional(opt_if(ok, s.knee_brake_deg), 3) << " | " << format_optional(opt_if(ok, s.f_ds), 4)
-         << " | " << format_optional(opt_if(ok, s.f_sm0), 4) << " | "
-         << format_optional(opt_if(ok, s.delta0_sq), 6) << " | "
+         << format_optional(opt_if(ok, s.knee_brake_deg), 3) << " | "
+         << format_optional(opt_if(ok, s.f_ds), 4) << " | " << format_optional(opt_if(ok, s.f_sm0), 4)
+         << " | " << format_optional(opt_if(ok, s.delta0_sq), 6) << " | "
          << format_optional(s.zd_multiplier, 6) << " | " << format_optional(s.max_abs_multiplier, 4) << " | "
          << format_optional(s.verification ? s.verification->adaptive.basin_rel : std::nullopt, 4) << " | "
-         << format_optional(s.verification ? s.verification->basin_rel : std::nullopt, 4) << " | "
+         << format_optional(s.verification ? s.verification->basin_rel : std::nullopt, 4)
+         << (s.verification && s.verification->basin_rel
+                 ? " (" + s.verification->lo_cause + " / " + s.verification->hi_cause + ")"
+                 : std::string())
+         << " | "
          << violations(s) << " | " << s.start << " |\n";
     }
     md << "\n";
   }
-  md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "; data `" << out.figure_base << ".json`\n\n";
-  md << figure_markdown(out, "Bauer2016 reproduction: energies, kinematics, frequencies, stability and basins "
-                             "versus speed; stick figures at 0.3, 1.3 and 2.3 m/s");
+  md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "; data `" << out.figure_base
+     << ".json`\n\n";
+  md << figure_markdown(out,
+                        "Bauer2016 reproduction: energies, kinematics, frequencies, stability and basins "
+                        "versus speed; stick figures at 0.3, 1.3 and 2.3 m/s");
   out.markdown = md.str();
   const auto* noec = r.find("noec");
   const auto* lsls = r.find("lsls");

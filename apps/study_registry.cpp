@@ -68,7 +68,8 @@ StudyInfo bauer_study_info() {
       "bauer2016",
       "Bauer2016 reproduction: optimal HZD gaits from 0.3 to 2.3 m/s without and with the ls_ls coupling, "
       "energies, stability and basins verified on the full model",
-      "hzd.bauer", [](std::string_view model) { return model == "hzd.bauer"; }, studies::bauer_study_schema());
+      "hzd.bauer", [](std::string_view model) { return model == "hzd.bauer"; },
+      studies::bauer_study_schema());
   info.run = [](const StudyContext& ctx, const models::ParameterSet& values) {
     const auto start = std::chrono::steady_clock::now();
     const Scenario& sc = ctx.run.scenario;

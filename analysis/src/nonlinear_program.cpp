@@ -59,7 +59,8 @@ struct Session {
     expect("gradient", eval.gradient.size(), p.num_variables);
     expect("inequality_jacobian rows", eval.inequality_jacobian.rows(), p.num_inequality);
     expect("equality_jacobian rows", eval.equality_jacobian.rows(), p.num_equality);
-    if (p.num_inequality > 0) expect("inequality_jacobian cols", eval.inequality_jacobian.cols(), p.num_variables);
+    if (p.num_inequality > 0)
+      expect("inequality_jacobian cols", eval.inequality_jacobian.cols(), p.num_variables);
     if (p.num_equality > 0) expect("equality_jacobian cols", eval.equality_jacobian.cols(), p.num_variables);
   }
 
@@ -67,7 +68,8 @@ struct Session {
     if (!std::isfinite(eval.objective) || !eval.inequality.allFinite() || !eval.equality.allFinite())
       return false;
     if (!derivatives) return true;
-    return eval.gradient.allFinite() && eval.inequality_jacobian.allFinite() && eval.equality_jacobian.allFinite();
+    return eval.gradient.allFinite() && eval.inequality_jacobian.allFinite() &&
+           eval.equality_jacobian.allFinite();
   }
 
   double violation() const {
@@ -106,18 +108,30 @@ struct OptDeleter {
 
 std::string nlopt_code(nlopt_result r) {
   switch (r) {
-    case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
-    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
-    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
-    case NLOPT_FAILURE: return "NLOPT_FAILURE";
-    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
-    default: return "NLOPT code " + std::to_string(static_cast<int>(r));
+    case NLOPT_SUCCESS:
+      return "NLOPT_SUCCESS";
+    case NLOPT_STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED";
+    case NLOPT_XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED";
+    case NLOPT_FAILURE:
+      return "NLOPT_FAILURE";
+    case NLOPT_INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP:
+      return "NLOPT_FORCED_STOP";
+    default:
+      return "NLOPT code " + std::to_string(static_cast<int>(r));
   }
 }
 
@@ -130,7 +144,8 @@ void NonlinearProgram::validate() const {
   if (num_inequality < 0 || num_equality < 0)
     throw std::invalid_argument("nonlinear program: negative number of constraints");
   if (!evaluate) throw std::invalid_argument("nonlinear program: no evaluate callback");
-  if ((lower.size() != 0 && lower.size() != num_variables) || (upper.size() != 0 && upper.size() != num_variables))
+  if ((lower.size() != 0 && lower.size() != num_variables) ||
+      (upper.size() != 0 && upper.size() != num_variables))
     throw std::invalid_argument("nonlinear program: bounds must have " + std::to_string(num_variables) +
                                 " entries (or none)");
 }
@@ -145,13 +160,20 @@ void NlpOptions::validate() const {
 
 std::string to_string(NlpStatus status) {
   switch (status) {
-    case NlpStatus::kConverged: return "converged";
-    case NlpStatus::kMaxEvaluations: return "max_evaluations";
-    case NlpStatus::kMaxTime: return "max_time";
-    case NlpStatus::kInfeasible: return "infeasible";
-    case NlpStatus::kRoundoffLimited: return "roundoff_limited";
-    case NlpStatus::kFailure: return "failure";
-    case NlpStatus::kModelError: return "model_error";
+    case NlpStatus::kConverged:
+      return "converged";
+    case NlpStatus::kMaxEvaluations:
+      return "max_evaluations";
+    case NlpStatus::kMaxTime:
+      return "max_time";
+    case NlpStatus::kInfeasible:
+      return "infeasible";
+    case NlpStatus::kRoundoffLimited:
+      return "roundoff_limited";
+    case NlpStatus::kFailure:
+      return "failure";
+    case NlpStatus::kModelError:
+      return "model_error";
   }
   return "unknown";
 }
@@ -161,7 +183,8 @@ NlpResult solve_nlp(const NonlinearProgram& program, const Eigen::VectorXd& x0, 
   options.validate();
   if (x0.size() != program.num_variables || !x0.allFinite())
     throw std::invalid_argument("solve_nlp: expected a finite start of size " +
-                                std::to_string(program.num_variables) + ", got size " + std::to_string(x0.size()));
+                                std::to_string(program.num_variables) + ", got size " +
+                                std::to_string(x0.size()));
   const unsigned n = static_cast<unsigned>(program.num_variables);
   std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(NLOPT_LD_SLSQP, n));
   if (!opt) throw std::runtime_error("solve_nlp: nlopt_create failed");
@@ -170,14 +193,16 @@ NlpResult solve_nlp(const NonlinearProgram& program, const Eigen::VectorXd& x0, 
   s.opt = opt.get();
   nlopt_set_min_objective(opt.get(), objective, &s);
   if (program.num_inequality > 0) {
-    const std::vector<double> tol(static_cast<std::size_t>(program.num_inequality), options.constraint_tolerance);
-    nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(program.num_inequality), constraints<false>,
-                                     &s, tol.data());
+    const std::vector<double> tol(static_cast<std::size_t>(program.num_inequality),
+                                  options.constraint_tolerance);
+    nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(program.num_inequality),
+                                     constraints<false>, &s, tol.data());
   }
   if (program.num_equality > 0) {
-    const std::vector<double> tol(static_cast<std::size_t>(program.num_equality), options.constraint_tolerance);
-    nlopt_add_equality_mconstraint(opt.get(), static_cast<unsigned>(program.num_equality), constraints<true>, &s,
-                                   tol.data());
+    const std::vector<double> tol(static_cast<std::size_t>(program.num_equality),
+                                  options.constraint_tolerance);
+    nlopt_add_equality_mconstraint(opt.get(), static_cast<unsigned>(program.num_equality), constraints<true>,
+                                   &s, tol.data());
   }
   if (program.lower.size() > 0) nlopt_set_lower_bounds(opt.get(), program.lower.data());
   if (program.upper.size() > 0) nlopt_set_upper_bounds(opt.get(), program.upper.data());
@@ -208,13 +233,21 @@ NlpResult solve_nlp(const NonlinearProgram& program, const Eigen::VectorXd& x0, 
         case NLOPT_SUCCESS:
         case NLOPT_FTOL_REACHED:
         case NLOPT_XTOL_REACHED:
-        case NLOPT_STOPVAL_REACHED: r.status = feasible ? NlpStatus::kConverged : NlpStatus::kInfeasible; break;
-        case NLOPT_MAXEVAL_REACHED: r.status = NlpStatus::kMaxEvaluations; break;
-        case NLOPT_MAXTIME_REACHED: r.status = NlpStatus::kMaxTime; break;
+        case NLOPT_STOPVAL_REACHED:
+          r.status = feasible ? NlpStatus::kConverged : NlpStatus::kInfeasible;
+          break;
+        case NLOPT_MAXEVAL_REACHED:
+          r.status = NlpStatus::kMaxEvaluations;
+          break;
+        case NLOPT_MAXTIME_REACHED:
+          r.status = NlpStatus::kMaxTime;
+          break;
         case NLOPT_ROUNDOFF_LIMITED:
           r.status = feasible ? NlpStatus::kRoundoffLimited : NlpStatus::kInfeasible;
           break;
-        default: r.status = NlpStatus::kFailure; break;
+        default:
+          r.status = NlpStatus::kFailure;
+          break;
       }
     }
   }

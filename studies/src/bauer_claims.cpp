@@ -20,7 +20,8 @@ namespace stride::studies {
 
 namespace {
 
-std::optional<double> value_at(const BauerConfigurationResult* c, double speed, double BauerSpeedResult::*field) {
+std::optional<double> value_at(const BauerConfigurationResult* c, double speed,
+                               double BauerSpeedResult::*field) {
   if (!c) return std::nullopt;
   const BauerSpeedResult* s = c->at(speed);
   if (!s || !s->feasible) return std::nullopt;
@@ -33,10 +34,14 @@ std::optional<double> energy_at(const BauerConfigurationResult* c, double speed,
   if (!s || !s->feasible) return std::nullopt;
   const auto& e = s->gait.energies;
   switch (which) {
-    case 0: return s->gait.step_length;
-    case 1: return e.e_mech_plus / e.c_t;
-    case 2: return e.e_mech_minus / e.e_mech_plus;
-    default: return std::nullopt;
+    case 0:
+      return s->gait.step_length;
+    case 1:
+      return e.e_mech_plus / e.c_t;
+    case 2:
+      return e.e_mech_minus / e.e_mech_plus;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -61,10 +66,11 @@ std::optional<double> max_multiplier(const BauerConfigurationResult* c, std::str
     if (*s.max_abs_multiplier >= 1.0) ++unstable;
     ++n;
   }
-  note = "max over " + std::to_string(n) + " speeds of the full model's zero-dynamics multiplier (the one nearest "
-         "δ0², variational monodromy); closed-form max δ0² = " + format_rounded(worst_closed, 6) +
-         "; largest |λ| of all multipliers " + format_rounded(worst_all, 4) + " at " +
-         format_rounded(worst_all_speed, 3) + " m/s" +
+  note = "max over " + std::to_string(n) +
+         " speeds of the full model's zero-dynamics multiplier (the one nearest "
+         "δ0², variational monodromy); closed-form max δ0² = " +
+         format_rounded(worst_closed, 6) + "; largest |λ| of all multipliers " +
+         format_rounded(worst_all, 4) + " at " + format_rounded(worst_all_speed, 3) + " m/s" +
          (unstable > 0 ? ": the full closed loop (PD gains ω = max(20, 5/T) rad/s, ζ = 1) is UNSTABLE at " +
                              std::to_string(unstable) + " speeds through its transverse dynamics"
                        : ": the full closed loop is stable at every speed");
@@ -78,7 +84,8 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
   const BauerConfigurationResult* lsls = r.find("lsls");
   const std::string& sc = o.scenario;
   auto mean_note = [](const BauerConfigurationResult* c) {
-    return std::string("mean over the 10 midpoints 0.4 … 2.2 m/s (eq. (74)) of SLSQP optima with exact gradients, ") +
+    return std::string(
+               "mean over the 10 midpoints 0.4 … 2.2 m/s (eq. (74)) of SLSQP optima with exact gradients, ") +
            "n_α = 21, n_θ = 401" + (c && !c->ct_mean ? "; a speed has no feasible optimum" : "");
   };
   auto push = [&](const std::string& id, const std::string& what, double paper, std::optional<double> ours,
@@ -92,16 +99,17 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
   push("bauer.lsls.ct_saving", "saving of c̄_T by the ls_ls coupling", 0.801,
        saving(noec ? noec->ct_mean : std::nullopt, lsls ? lsls->ct_mean : std::nullopt), "", 0.05,
        "1 − c̄_T(ls_ls)/c̄_T(without)");
-  const auto es_saving = saving(noec ? noec->estat_mean : std::nullopt, lsls ? lsls->estat_mean : std::nullopt);
+  const auto es_saving =
+      saving(noec ? noec->estat_mean : std::nullopt, lsls ? lsls->estat_mean : std::nullopt);
   push("bauer.noec.estat_mean", "mean specific static energy ē_stat without coupling (eq. (79))", 0.0395,
        noec ? noec->estat_mean : std::nullopt, "", 0.2, mean_note(noec));
   push("bauer.lsls.estat_mean", "mean specific static energy ē_stat with ls_ls", 0.00458,
        lsls ? lsls->estat_mean : std::nullopt, "", 0.2,
        mean_note(lsls) + "; saving " + format_optional(es_saving, 4) + " (paper 0.884)");
-  push("bauer.noec.step_2p3", "step length r2x(θ⁻) at 2.3 m/s without coupling", 0.661, energy_at(noec, 2.3, 0), "m",
-       0.1, "");
-  push("bauer.lsls.step_2p3", "step length r2x(θ⁻) at 2.3 m/s with ls_ls", 0.249, energy_at(lsls, 2.3, 0), "m", 0.1,
-       "");
+  push("bauer.noec.step_2p3", "step length r2x(θ⁻) at 2.3 m/s without coupling", 0.661,
+       energy_at(noec, 2.3, 0), "m", 0.1, "");
+  push("bauer.lsls.step_2p3", "step length r2x(θ⁻) at 2.3 m/s with ls_ls", 0.249, energy_at(lsls, 2.3, 0),
+       "m", 0.1, "");
   const std::string trunk = "max forward trunk inclination −q5 over the step";
   push("bauer.noec.trunk_0p3", trunk + " at 0.3 m/s without coupling", 1.09,
        value_at(noec, 0.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, "");
@@ -115,20 +123,22 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
        value_at(noec, 2.3, &BauerSpeedResult::trunk_sway_deg), "deg", 0.25, "");
   push("bauer.lsls.sway_2p3", "trunk sway at 2.3 m/s with ls_ls", 0.415,
        value_at(lsls, 2.3, &BauerSpeedResult::trunk_sway_deg), "deg", 0.25, "");
-  push("bauer.noec.knee_brake_2p3", "stance-knee braking range q3(θ⁺) − min q3 at 2.3 m/s without coupling", 18.2,
-       value_at(noec, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, "");
+  push("bauer.noec.knee_brake_2p3", "stance-knee braking range q3(θ⁺) − min q3 at 2.3 m/s without coupling",
+       18.2, value_at(noec, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, "");
   push("bauer.lsls.knee_brake_2p3", "stance-knee braking range at 2.3 m/s with ls_ls", 8.88,
        value_at(lsls, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, "");
-  push("bauer.noec.emech_share_2p3", "e_mech⁺ / c_T at 2.3 m/s without coupling", 0.815, energy_at(noec, 2.3, 1), "",
-       0.05, "");
+  push("bauer.noec.emech_share_2p3", "e_mech⁺ / c_T at 2.3 m/s without coupling", 0.815,
+       energy_at(noec, 2.3, 1), "", 0.05, "");
   push("bauer.noec.emech_recovered_2p3", "e_mech⁻ / e_mech⁺ at 2.3 m/s without coupling", 0.887,
        energy_at(noec, 2.3, 2), "", 0.05, "");
   std::optional<double> ratio;
-  if (auto fds = value_at(noec, 2.3, &BauerSpeedResult::f_ds), fsm = value_at(noec, 2.3, &BauerSpeedResult::f_sm0);
+  if (auto fds = value_at(noec, 2.3, &BauerSpeedResult::f_ds),
+      fsm = value_at(noec, 2.3, &BauerSpeedResult::f_sm0);
       fds && fsm)
     ratio = *fds / *fsm;
-  push("bauer.noec.fds_ratio_2p3", "double-step frequency / swing-leg eigenfrequency f_DS/f_SM0 at 2.3 m/s", 2.56,
-       ratio, "", 0.1, "f_DS = 1/(2T); f_SM0 by eq. (81) with the swing leg averaged over the step in time");
+  push("bauer.noec.fds_ratio_2p3", "double-step frequency / swing-leg eigenfrequency f_DS/f_SM0 at 2.3 m/s",
+       2.56, ratio, "", 0.1,
+       "f_DS = 1/(2T); f_SM0 by eq. (81) with the swing leg averaged over the step in time");
   push("bauer.noec.fsm_2p3", "swing-leg eigenfrequency f_SM0 at 2.3 m/s without coupling (eq. (81))", 0.672,
        value_at(noec, 2.3, &BauerSpeedResult::f_sm0), "Hz", 0.05, "");
   push("bauer.lsls.fsm_2p3", "f_SM0 at 2.3 m/s with ls_ls acting at the hip, k_LJ = 2250 N m/rad", 4.44,
@@ -147,9 +157,10 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
       note += "; δ0² larger with coupling than without at " + std::to_string(larger) + " of " +
               std::to_string(both) + " speeds (paper: all)";
     }
-    r.claims.push_back(bound_claim("bauer." + c->configuration.id + ".max_multiplier", sc,
-                                   "δ0² < 1 at every speed: max zero-dynamics Floquet multiplier, full model (Fig. 25)", m,
-                                   1.0, "", note));
+    r.claims.push_back(
+        bound_claim("bauer." + c->configuration.id + ".max_multiplier", sc,
+                    "δ0² < 1 at every speed: max zero-dynamics Floquet multiplier, full model (Fig. 25)", m,
+                    1.0, "", note));
   }
   if (lsls) {
     // Bauer2016 Fig. 26 is the closed form of eqs. (62)-(65) on its optima; ours is the same on our
@@ -163,14 +174,18 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
         continue;
       }
       closed = std::min(closed.value_or(1e300), *s.verification->adaptive.basin_rel);
-      if (s.max_abs_multiplier && *s.max_abs_multiplier >= 1.0) ++unstable;
-      else if (s.verification->basin_rel) full = std::min(full.value_or(1e300), *s.verification->basin_rel);
+      if (s.max_abs_multiplier && *s.max_abs_multiplier >= 1.0)
+        ++unstable;
+      else if (s.verification->basin_rel)
+        full = std::min(full.value_or(1e300), *s.verification->basin_rel);
     }
-    push("bauer.lsls.basin_min", "minimum relative basin size s_B over the speeds with ls_ls (eqs. (62)-(65), Fig. 26)",
-         0.846, all ? closed : std::nullopt, "", 0.05,
+    push("bauer.lsls.basin_min",
+         "minimum relative basin size s_B over the speeds with ls_ls (eqs. (62)-(65), Fig. 26)", 0.846,
+         all ? closed : std::nullopt, "", 0.05,
          "closed form on Stride's optima; full-model basin edges by bisection give a minimum of " +
              format_optional(full, 4) + " over the speeds where the full closed loop is stable" +
-             (unstable > 0 ? " (" + std::to_string(unstable) + " speeds excluded: transverse |λ| ≥ 1)" : std::string()));
+             (unstable > 0 ? " (" + std::to_string(unstable) + " speeds excluded: transverse |λ| ≥ 1)"
+                           : std::string()));
   }
 }
 

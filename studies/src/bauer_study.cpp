@@ -38,7 +38,7 @@ std::vector<BauerConfiguration> bauer_paper_configurations() {
 std::vector<double> bauer_paper_speeds() {
   std::vector<double> v{0.3};
   for (int k = 0; k < 10; ++k) {
-    v.push_back(0.4 + 0.2 * k);  // midpoints of [0.3, 2.3], eq. (74)
+    v.push_back(0.4 + 0.2 * k);    // midpoints of [0.3, 2.3], eq. (74)
     if (k == 4) v.push_back(1.3);  // for the stick figures of Figs. 7, 13
   }
   v.push_back(2.3);
@@ -152,7 +152,9 @@ void stick_frames(const models::multibody::FiveLinkBiped& biped, BauerSpeedResul
     const Eigen::Matrix<double, 5, 1> qb = (1 - w) * g.q.col(i) + w * g.q.col(i + 1);
     const Eigen::VectorXd q = FiveLinkBiped::tree_from_bauer(qb);
     const auto& tree = biped.stance();
-    auto at = [&](int body, double length) { return tree.point_position<double>(q, body, Eigen::Vector2d(length, 0)); };
+    auto at = [&](int body, double length) {
+      return tree.point_position<double>(q, body, Eigen::Vector2d(length, 0));
+    };
     r.frames.push_back({Eigen::Vector2d::Zero(), at(models::multibody::kStanceShank, bp.shank_length),
                         at(models::multibody::kStanceThigh, bp.thigh_length),
                         at(models::multibody::kTrunk, bp.trunk_length),
@@ -161,7 +163,8 @@ void stick_frames(const models::multibody::FiveLinkBiped& biped, BauerSpeedResul
   }
 }
 
-void derive(const models::multibody::FiveLinkBiped& biped, const CouplingSet& couplings, BauerSpeedResult& r) {
+void derive(const models::multibody::FiveLinkBiped& biped, const CouplingSet& couplings,
+            BauerSpeedResult& r) {
   const auto& params = biped.params();
   stick_frames(biped, r);
   const GaitValues& g = r.gait;
@@ -211,7 +214,8 @@ void solve_speed(const BauerStudyOptions& o, const BauerConfiguration& c,
     BauerGaitSolve s = optimize_bauer_gait(problem, p0, o.nlp);
     ++slot.result.solves;
     const bool better =
-        !have || (s.feasible && (!slot.result.feasible || s.gait.energies.c_t < slot.result.gait.energies.c_t));
+        !have ||
+        (s.feasible && (!slot.result.feasible || s.gait.energies.c_t < slot.result.gait.energies.c_t));
     if (better) {
       slot.p = s.nlp.x;
       slot.result.nlp = std::move(s.nlp);
@@ -272,23 +276,24 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
   int first = 0;
   for (int i = 1; i < ns; ++i)
     if (std::abs(o.speeds[i] - o.start_speed) < std::abs(o.speeds[first] - o.start_speed)) first = i;
-  std::vector<std::vector<Slot>> slots(static_cast<std::size_t>(nc), std::vector<Slot>(static_cast<std::size_t>(ns)));
+  std::vector<std::vector<Slot>> slots(static_cast<std::size_t>(nc),
+                                       std::vector<Slot>(static_cast<std::size_t>(ns)));
 
   // The start: the shipped hand-built test gait (test_gait.hpp) with its lean solved for the first speed.
   auto robot = models::hzd::bauer_test_gait();
   robot.target_speed = o.speeds[first];
   const models::hzd::TestGaitDesign design = models::hzd::design_test_gait(robot);
   if (!design.converged || !design.checks.feasible())
-    throw std::runtime_error("bauer study: the test gait has no feasible orbit at " + std::to_string(o.speeds[first]) +
-                             " m/s to start from");
+    throw std::runtime_error("bauer study: the test gait has no feasible orbit at " +
+                             std::to_string(o.speeds[first]) + " m/s to start from");
   const std::vector<std::pair<std::string, Eigen::VectorXd>> none;
   const int threads = analysis::resolve_threads(o.threads);
 
   // Phase 1: the first speed of every configuration from the test gait.
   analysis::parallel_for(nc, threads, [&](long c, int) {
     const GaitProblem problem = make_problem(o, o.configurations[c], o.speeds[first], biped);
-    solve_speed(o, o.configurations[c], biped, o.speeds[first], {{"test gait (test_gait.hpp)", problem.parameters(design.gait)}},
-                slots[c][first]);
+    solve_speed(o, o.configurations[c], biped, o.speeds[first],
+                {{"test gait (test_gait.hpp)", problem.parameters(design.gait)}}, slots[c][first]);
   });
   // Phase 2: chains outwards, each warm-started from its neighbour (Bauer2016 footnote 8); a
   // failed warm start is retried through intermediate speeds.
@@ -298,7 +303,8 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
     for (int i = up ? first + 1 : first - 1; up ? i < ns : i >= 0; i += up ? 1 : -1) {
       const int from = up ? i - 1 : i + 1;
       if (slots[c][from].p.size() == 0 || !slots[c][from].result.feasible) break;
-      solve_chained(o, o.configurations[c], biped, o.speeds[from], slots[c][from].p, o.speeds[i], slots[c][i]);
+      solve_chained(o, o.configurations[c], biped, o.speeds[from], slots[c][from].p, o.speeds[i],
+                    slots[c][i]);
     }
   });
   // Phase 3 (multi-start): every other configuration's optimum at the same speed as a start.
@@ -347,7 +353,8 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
         s.max_abs_multiplier = mu.cwiseAbs().maxCoeff();
       }
     });
-    r.solver_uses.push_back({"bauer full-model verification", vo.solver.rtol, vo.solver.atol, vo.solver.backend, false});
+    r.solver_uses.push_back(
+        {"bauer full-model verification", vo.solver.rtol, vo.solver.atol, vo.solver.backend, false});
   }
   for (auto& c : r.configurations) {
     double ct = 0, es = 0;

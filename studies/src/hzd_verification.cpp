@@ -113,7 +113,8 @@ void bisect(BasinSide& side, const FiveLinkWalker& walker, analysis::PoincareMap
   auto& [in, out] = *side.bracket;
   while (std::abs(out - in) > o.edge_tolerance * std::abs(l1_star)) {
     const double mid = 0.5 * (in + out);
-    side.bisected.push_back(classify_hzd_sample(walker, map, mid, l1_star, o.basin_steps, o.basin_tolerance, o.basin_contraction));
+    side.bisected.push_back(classify_hzd_sample(walker, map, mid, l1_star, o.basin_steps, o.basin_tolerance,
+                                                o.basin_contraction));
     if (converged(side.bisected.back())) {
       in = mid;
     } else {
@@ -150,8 +151,9 @@ void find_basin_edges(const FiveLinkWalker& walker, const HzdVerificationOptions
                                                            hzd_map_options(simulator, o.max_return_time)));
   std::vector<HzdBasinSample> scan(static_cast<std::size_t>(count));
   analysis::parallel_for(count, workers, [&](long i, int worker) {
-    scan[static_cast<std::size_t>(i)] = classify_hzd_sample(
-        walker, *maps[static_cast<std::size_t>(worker)], scan_l1(i), l1s, o.basin_steps, o.basin_tolerance, o.basin_contraction);
+    scan[static_cast<std::size_t>(i)] =
+        classify_hzd_sample(walker, *maps[static_cast<std::size_t>(worker)], scan_l1(i), l1s, o.basin_steps,
+                            o.basin_tolerance, o.basin_contraction);
   });
   r.basin_samples = scan;
   if (!converged(scan[0])) {

@@ -50,25 +50,27 @@ const ParameterSchema<BauerStudyOptions>& bauer_study_schema() {
   static const auto schema = [] {
     const std::string owner = "bauer2016";
     using O = BauerStudyOptions;
-    const auto nlp = ParameterSchema<analysis::NlpOptions>(owner)
-                         .count("max_evaluations", &analysis::NlpOptions::max_evaluations, "",
-                                "SLSQP model evaluations per solve at most", 1, 1000000)
-                         .real("ftol_rel", &analysis::NlpOptions::ftol_rel, "", "SLSQP relative change of c_T", 0.0, 1.0)
-                         .real("xtol_rel", &analysis::NlpOptions::xtol_rel, "", "SLSQP relative change of the parameters",
-                               0.0, 1.0)
-                         .real("constraint_tolerance", &analysis::NlpOptions::constraint_tolerance, "",
-                               "allowed violation of each constraint", 0.0, 1.0);
-    const auto verify = ParameterSchema<HzdVerificationOptions>(owner)
-                            .flag("basin", &HzdVerificationOptions::basin, "full-model basin edges of every gait")
-                            .count("basin_steps", &HzdVerificationOptions::basin_steps, "",
-                                   "returns per basin sample at most", 1, 100000)
-                            .real("edge_tolerance", &HzdVerificationOptions::edge_tolerance, "",
-                                  "basin edges bisected to this · |L1*|", kPositive, 0.5);
+    const auto nlp =
+        ParameterSchema<analysis::NlpOptions>(owner)
+            .count("max_evaluations", &analysis::NlpOptions::max_evaluations, "",
+                   "SLSQP model evaluations per solve at most", 1, 1000000)
+            .real("ftol_rel", &analysis::NlpOptions::ftol_rel, "", "SLSQP relative change of c_T", 0.0, 1.0)
+            .real("xtol_rel", &analysis::NlpOptions::xtol_rel, "", "SLSQP relative change of the parameters",
+                  0.0, 1.0)
+            .real("constraint_tolerance", &analysis::NlpOptions::constraint_tolerance, "",
+                  "allowed violation of each constraint", 0.0, 1.0);
+    const auto verify =
+        ParameterSchema<HzdVerificationOptions>(owner)
+            .flag("basin", &HzdVerificationOptions::basin, "full-model basin edges of every gait")
+            .count("basin_steps", &HzdVerificationOptions::basin_steps, "",
+                   "returns per basin sample at most", 1, 100000)
+            .real("edge_tolerance", &HzdVerificationOptions::edge_tolerance, "",
+                  "basin edges bisected to this · |L1*|", kPositive, 0.5);
     return ParameterSchema<O>(owner)
         .count("degree", &O::degree, "", "Bézier degree n_α (Bauer2016 Table 1: 21)", 3, 32)
         .count("n_theta", &O::n_theta, "", "samples of θ (Table 2: 401)", 3, 100001)
-        .real("start_speed", &O::start_speed, "m/s", "the chain starts at the listed speed nearest this", kPositive,
-              10.0)
+        .real("start_speed", &O::start_speed, "m/s", "the chain starts at the listed speed nearest this",
+              kPositive, 10.0)
         .flag("cross_starts", &O::cross_starts, "re-solve every speed from the other robot's optimum")
         .flag("verify", &O::verify, "verify every optimized gait on the full model")
         .count("threads", &O::threads, "", "worker threads (0: all cores)", 0, 1024)

@@ -25,7 +25,8 @@ NonlinearProgram hs071() {
     e.equality = Eigen::VectorXd::Constant(1, x.squaredNorm() - 40.0);
     if (!d) return;
     e.gradient.resize(4);
-    e.gradient << x(3) * (2 * x(0) + x(1) + x(2)), x(0) * x(3), x(0) * x(3) + 1.0, x(0) * (x(0) + x(1) + x(2));
+    e.gradient << x(3) * (2 * x(0) + x(1) + x(2)), x(0) * x(3), x(0) * x(3) + 1.0,
+        x(0) * (x(0) + x(1) + x(2));
     e.inequality_jacobian.resize(1, 4);
     for (int i = 0; i < 4; ++i) e.inequality_jacobian(0, i) = -x.prod() / x(i);
     e.equality_jacobian = 2.0 * x.transpose();
@@ -54,7 +55,9 @@ TEST(NonlinearProgram, ReportsLimitsAndModelErrorsAsStatus) {
   EXPECT_EQ(solve_nlp(hs071(), x0, few).status, NlpStatus::kMaxEvaluations);
 
   NonlinearProgram bad = hs071();
-  bad.evaluate = [](const Eigen::VectorXd&, bool, NlpEvaluation&) { throw std::runtime_error("model broke"); };
+  bad.evaluate = [](const Eigen::VectorXd&, bool, NlpEvaluation&) {
+    throw std::runtime_error("model broke");
+  };
   const NlpResult r = solve_nlp(bad, x0);
   EXPECT_EQ(r.status, NlpStatus::kModelError);
   EXPECT_NE(r.message.find("model broke"), std::string::npos);

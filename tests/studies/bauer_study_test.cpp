@@ -62,12 +62,12 @@ TEST(BauerStudy, OptimizesBelowTheStartGaitWithEveryConstraintHeld) {
       // Every constraint within 10× SLSQP's tolerance (1e-6 in the scaled units of gait_problem.hpp).
       const double tol = 10 * small(1).nlp.constraint_tolerance;
       EXPECT_LE(s.gait.max_violation(), tol) << c.configuration.id << " " << s.speed;
-      EXPECT_NEAR(s.gait.speed, s.speed, tol);                                      // eq. (67)
-      EXPECT_NEAR(s.gait.swing_foot(1, s.gait.swing_foot.cols() - 1), 0.0, tol);     // eq. (68)
+      EXPECT_NEAR(s.gait.speed, s.speed, tol);                                    // eq. (67)
+      EXPECT_NEAR(s.gait.swing_foot(1, s.gait.swing_foot.cols() - 1), 0.0, tol);  // eq. (68)
       const double weight = 80.0 * 9.81;
-      EXPECT_GT(s.gait.stance_force.row(1).minCoeff(), (0.01 - tol) * weight);       // eq. (69) + margin
-      EXPECT_LE(s.gait.q.bottomRows(3).topRows(2).maxCoeff(), tol);                  // eq. (73)
-      EXPECT_GT(s.gait.liftoff_velocity, 0.02 - tol);                                // eq. (71) + margin
+      EXPECT_GT(s.gait.stance_force.row(1).minCoeff(), (0.01 - tol) * weight);  // eq. (69) + margin
+      EXPECT_LE(s.gait.q.bottomRows(3).topRows(2).maxCoeff(), tol);             // eq. (73)
+      EXPECT_GT(s.gait.liftoff_velocity, 0.02 - tol);                           // eq. (71) + margin
     }
 }
 
@@ -79,7 +79,8 @@ TEST(BauerStudy, OptimizedGaitsAreStableOnTheFullModel) {
       const auto& v = *s.verification;
       ASSERT_TRUE(v.orbit.converged) << v.orbit.reason;
       ASSERT_TRUE(s.zd_multiplier.has_value() && s.max_abs_multiplier.has_value());
-      EXPECT_NEAR(*s.zd_multiplier, v.adaptive.closed_form.multiplier, 1e-6) << c.configuration.id << " " << s.speed;
+      EXPECT_NEAR(*s.zd_multiplier, v.adaptive.closed_form.multiplier, 1e-6)
+          << c.configuration.id << " " << s.speed;
       EXPECT_LT(*s.zd_multiplier, 1.0);
       EXPECT_GE(*s.max_abs_multiplier, std::abs(*s.zd_multiplier));
       // Both monodromy methods agree on the zero-dynamics multiplier.
@@ -112,14 +113,29 @@ TEST(BauerStudy, ResultsDoNotDependOnTheThreadCount) {
 TEST(BauerStudy, ProducesEveryClaimOfTheIssue) {
   std::set<std::string> ids;
   for (const auto& c : result().claims) ids.insert(c.id);
-  for (const char* id :
-       {"bauer.noec.ct_mean", "bauer.lsls.ct_mean", "bauer.lsls.ct_saving", "bauer.noec.estat_mean",
-        "bauer.lsls.estat_mean", "bauer.noec.step_2p3", "bauer.lsls.step_2p3", "bauer.noec.trunk_0p3",
-        "bauer.noec.trunk_2p3", "bauer.lsls.trunk_0p3", "bauer.lsls.trunk_2p3", "bauer.noec.sway_2p3",
-        "bauer.lsls.sway_2p3", "bauer.noec.knee_brake_2p3", "bauer.lsls.knee_brake_2p3",
-        "bauer.noec.emech_share_2p3", "bauer.noec.emech_recovered_2p3", "bauer.noec.fds_ratio_2p3",
-        "bauer.noec.fsm_2p3", "bauer.lsls.fsm_2p3", "bauer.noec.max_multiplier", "bauer.lsls.max_multiplier",
-        "bauer.lsls.basin_min"})
+  for (const char* id : {"bauer.noec.ct_mean",
+                         "bauer.lsls.ct_mean",
+                         "bauer.lsls.ct_saving",
+                         "bauer.noec.estat_mean",
+                         "bauer.lsls.estat_mean",
+                         "bauer.noec.step_2p3",
+                         "bauer.lsls.step_2p3",
+                         "bauer.noec.trunk_0p3",
+                         "bauer.noec.trunk_2p3",
+                         "bauer.lsls.trunk_0p3",
+                         "bauer.lsls.trunk_2p3",
+                         "bauer.noec.sway_2p3",
+                         "bauer.lsls.sway_2p3",
+                         "bauer.noec.knee_brake_2p3",
+                         "bauer.lsls.knee_brake_2p3",
+                         "bauer.noec.emech_share_2p3",
+                         "bauer.noec.emech_recovered_2p3",
+                         "bauer.noec.fds_ratio_2p3",
+                         "bauer.noec.fsm_2p3",
+                         "bauer.lsls.fsm_2p3",
+                         "bauer.noec.max_multiplier",
+                         "bauer.lsls.max_multiplier",
+                         "bauer.lsls.basin_min"})
     EXPECT_TRUE(ids.count(id)) << id;
 }
 

@@ -15,11 +15,15 @@ using hybrid::Dual;
 using multibody::FiveLinkBiped;
 
 void GaitProblemSpec::validate() const {
-  if (degree < 3) throw std::invalid_argument("gait problem: expected degree >= 3, got " + std::to_string(degree));
-  if (degree > 32) throw std::invalid_argument("gait problem: expected degree <= 32, got " + std::to_string(degree));
-  if (n_theta < 3) throw std::invalid_argument("gait problem: expected n_theta >= 3, got " + std::to_string(n_theta));
+  if (degree < 3)
+    throw std::invalid_argument("gait problem: expected degree >= 3, got " + std::to_string(degree));
+  if (degree > 32)
+    throw std::invalid_argument("gait problem: expected degree <= 32, got " + std::to_string(degree));
+  if (n_theta < 3)
+    throw std::invalid_argument("gait problem: expected n_theta >= 3, got " + std::to_string(n_theta));
   if (!(target_speed > 0) || !std::isfinite(target_speed))
-    throw std::invalid_argument("gait problem: expected a positive target_speed, got " + std::to_string(target_speed));
+    throw std::invalid_argument("gait problem: expected a positive target_speed, got " +
+                                std::to_string(target_speed));
   if (!(friction >= 0) || !std::isfinite(friction))
     throw std::invalid_argument("gait problem: expected friction >= 0, got " + std::to_string(friction));
   if (!(momentum_margin > 0 && momentum_margin < 1))
@@ -29,9 +33,13 @@ void GaitProblemSpec::validate() const {
   if (!(max_impact_factor > 0 && max_impact_factor < 1))
     throw std::invalid_argument("gait problem: expected max_impact_factor in (0, 1), got " +
                                 std::to_string(max_impact_factor));
-  if (!(normal_force_margin >= 0 && normal_force_margin < 1) || !(friction_margin >= 0 && friction_margin < friction + 1e-300) ||
-      !(liftoff_margin >= 0 && std::isfinite(liftoff_margin)) || !(clearance_margin >= 0 && clearance_margin < 1))
-    throw std::invalid_argument("gait problem: expected margins normal_force in [0, 1), friction in [0, mu), liftoff >= 0, clearance in [0, 1) m");
+  if (!(normal_force_margin >= 0 && normal_force_margin < 1) ||
+      !(friction_margin >= 0 && friction_margin < friction + 1e-300) ||
+      !(liftoff_margin >= 0 && std::isfinite(liftoff_margin)) ||
+      !(clearance_margin >= 0 && clearance_margin < 1))
+    throw std::invalid_argument(
+        "gait problem: expected margins normal_force in [0, 1), friction in [0, mu), liftoff >= 0, clearance "
+        "in [0, 1) m");
   couplings.validate();
   actuator.validate();
 }
@@ -41,10 +49,17 @@ std::string GaitConstraintLayout::name(int row) const {
     const char* name;
     int first;
   };
-  const Block blocks[] = {{"unilateral", unilateral}, {"friction", friction},       {"clearance", clearance},
-                          {"knees", knees},           {"impulse", impulse},         {"liftoff", liftoff},
-                          {"impact_factor", impact_factor}, {"potential", potential}, {"momentum", momentum},
-                          {"phase_rate", phase_rate}, {"phase_span", phase_span}};
+  const Block blocks[] = {{"unilateral", unilateral},
+                          {"friction", friction},
+                          {"clearance", clearance},
+                          {"knees", knees},
+                          {"impulse", impulse},
+                          {"liftoff", liftoff},
+                          {"impact_factor", impact_factor},
+                          {"potential", potential},
+                          {"momentum", momentum},
+                          {"phase_rate", phase_rate},
+                          {"phase_span", phase_span}};
   if (row < 0 || row >= num_inequality) return "row " + std::to_string(row) + " (out of range)";
   const Block* hit = &blocks[0];
   for (const Block& b : blocks)

@@ -15,18 +15,18 @@ inline constexpr int kSampleInputs = 13;
 
 /// Outputs of sample_physics, in this order.
 enum SampleOutput : int {
-  kFTheta = 0,      // f_θ = 1/(M λ)_5 = θ̇/L1, Bauer2016 eq. (53)
-  kFL1 = 1,         // f_L1 = −m g x_com, eq. (53)
-  kU0 = 2,          // u = u2 θ̇² + u0 (4 each), eq. (5) on the manifold, no passive forces
+  kFTheta = 0,  // f_θ = 1/(M λ)_5 = θ̇/L1, Bauer2016 eq. (53)
+  kFL1 = 1,     // f_L1 = −m g x_com, eq. (53)
+  kU0 = 2,      // u = u2 θ̇² + u0 (4 each), eq. (5) on the manifold, no passive forces
   kU2 = 6,
-  kF0 = 10,         // F1 = F2 θ̇² + F0 (2 each), ground on robot
+  kF0 = 10,  // F1 = F2 θ̇² + F0 (2 each), ground on robot
   kF2 = 12,
-  kSwingX = 14,     // r2 (swing foot from the stance foot)
+  kSwingX = 14,  // r2 (swing foot from the stance foot)
   kSwingY = 15,
-  kComVx = 16,      // ṙ_com per unit θ̇ (2)
+  kComVx = 16,  // ṙ_com per unit θ̇ (2)
   kComVy = 17,
-  kSwingVy = 18,    // ṙ2y per unit θ̇
-  kKinetic = 19,    // E_kin per unit θ̇²: ½ λᵀ M λ
+  kSwingVy = 18,  // ṙ2y per unit θ̇
+  kKinetic = 19,  // E_kin per unit θ̇²: ½ λᵀ M λ
   kSampleOutputs = 20,
 };
 
@@ -64,9 +64,9 @@ SampleArray<S> sample_physics(const multibody::PlanarTree& augmented, const Eige
 
   const Vec ml = ma.bottomRightCorner(5, 5) * la.tail(5);
   const Vec mlp = ma.bottomRightCorner(5, 5) * lpa.tail(5);
-  const Vec5 pb = ts.transpose() * ml;                              // M_B λ
-  const Vec5 qq = ts.transpose() * (mlp + ca.tail(5));              // M_B λ' + c_B(q, λ)
-  const Vec5 gb = ts.transpose() * ga.tail(5);                      // G_B
+  const Vec5 pb = ts.transpose() * ml;                  // M_B λ
+  const Vec5 qq = ts.transpose() * (mlp + ca.tail(5));  // M_B λ' + c_B(q, λ)
+  const Vec5 gb = ts.transpose() * ga.tail(5);          // G_B
   // The unactuated row (q5) of M_B q̈ + c_B + G_B = [u; 0] with q̈ = λ θ̈ + λ' θ̇²: θ̈ = a θ̇² + b.
   const S a = -qq(4) / pb(4);
   const S b = -gb(4) / pb(4);

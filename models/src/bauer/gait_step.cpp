@@ -1,13 +1,9 @@
 #include "gait_step.hpp"
 
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 #include <string>
-
 #include <unsupported/Eigen/AutoDiff>
 
 #include "gait_sample.hpp"
@@ -66,7 +62,8 @@ Eigen::VectorXd grad(const Dual& x, int p) {
 struct Constants {
   int n = 0;
   double mass = 0, weight = 0, friction = 0, margin2 = 0, max_delta2 = 0, min_span = 0;
-  double v_scale = 0, f_scale = 0, target_speed = 0, clutch_rest = 0, normal_margin = 0, liftoff_margin = 0, clearance_margin = 0;
+  double v_scale = 0, f_scale = 0, target_speed = 0, clutch_rest = 0, normal_margin = 0, liftoff_margin = 0,
+         clearance_margin = 0, knee_margin = 0;
   const CouplingSet* couplings = nullptr;
   const ActuatorModel* actuator = nullptr;
 };
@@ -133,7 +130,8 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
   // Time, eq. (57) by the trapezoid.
   r.time.resize(n);
   r.time[0] = S(0.0);
-  for (int i = 1; i < n; ++i) r.time[i] = r.time[i - 1] + 0.5 * (1.0 / r.theta_dot[i - 1] + 1.0 / r.theta_dot[i]) * dth;
+  for (int i = 1; i < n; ++i)
+    r.time[i] = r.time[i - 1] + 0.5 * (1.0 / r.theta_dot[i - 1] + 1.0 / r.theta_dot[i]) * dth;
   // Torques (eq. (5) with the passive forces), joint velocities, forces.
   r.u.resize(4, n);
   r.qd.resize(4, n);
@@ -143,8 +141,9 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
     const S w = r.theta_dot[i] * r.theta_dot[i];
     Eigen::Matrix<S, 5, 1> qdb;
     for (int k = 0; k < 5; ++k) qdb(k) = in.lambda[i](k) * r.theta_dot[i];
-    const Eigen::Matrix<S, 5, 1> tau =
-        c.couplings->empty() ? Eigen::Matrix<S, 5, 1>::Zero().eval() : c.couplings->torque<S>(in.q[i], qdb, c.clutch_rest);
+    const Eigen::Matrix<S, 5, 1> tau = c.couplings->empty()
+                                           ? Eigen::Matrix<S, 5, 1>::Zero().eval()
+                                           : c.couplings->torque<S>(in.q[i], qdb, c.clutch_rest);
     for (int k = 0; k < 4; ++k) {
       r.u(k, i) = in.phys[i][kU0 + k] + in.phys[i][kU2 + k] * w - tau(k);
       r.qd(k, i) = qdb(k);
@@ -166,7 +165,8 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
   // A step of at least 1 cm in the energies' denominator (infeasible iterates only: the speed
   // equality puts r2x = v̄ T > 0 at every feasible point).
   const S step_for_energy = value_of(r.step_length) > 0.01 ? r.step_length : S(0.01);
-  r.energies = specific_energies<S>(r.time, r.u, r.qd, r.kin_plus, r.kin_minus, step_for_energy, c.weight, *c.actuator);
+  r.energies = specific_energies<S>(r.time, r.u, r.qd, r.kin_plus, r.kin_minus, step_for_energy, c.weight,
+                                    *c.actuator);
 
   // Constraints (layout in gait_problem.hpp).
   r.ineq.assign(static_cast<std::size_t>(l.num_inequality), S(0.0));
@@ -175,8 +175,8 @@ void assemble(const StepInputs<S>& in, const Constants& c, const GaitConstraintL
     r.ineq[l.unilateral + i] = c.normal_margin - r.f1y[i] / mg;
     r.ineq[l.friction + 2 * i] = (r.f1x[i] - c.friction * r.f1y[i]) / mg;
     r.ineq[l.friction + 2 * i + 1] = (-r.f1x[i] - c.friction * r.f1y[i]) / mg;
-    r.ineq[l.knees + 2 * i] = in.q[i](2);
-    r.ineq[l.knees + 2 * i + 1] = in.q[i](3);
+    r.ineq[l.knees + 2 * i] = in.q[i](2) + c.knee_margin;
+    r.ineq[l.knees + 2 * i + 1] = in.q[i](3) + c.knee_margin;
     r.ineq[l.momentum + i] = c.margin2 - ratio[i];
     r.ineq[l.phase_rate + i] = 1e-3 - in.phys[i][kFTheta] * c.f_scale;
   }
@@ -324,6 +324,7 @@ Constants constants(const GaitProblemSpec& s, double clutch_rest) {
   c.normal_margin = s.normal_force_margin;
   c.liftoff_margin = s.liftoff_margin;
   c.clearance_margin = s.clearance_margin;
+  c.knee_margin = s.knee_margin;
   c.margin2 = s.momentum_margin * s.momentum_margin;
   c.max_delta2 = s.max_impact_factor;
   c.min_span = s.min_phase_span;
@@ -351,7 +352,8 @@ void sample_values(const Eigen::MatrixXd& alpha, const Eigen::MatrixXd& w0, cons
 }
 
 template <class S>
-void q_and_lambda(const std::array<S, kSampleInputs>& z, Eigen::Matrix<S, 5, 1>& q, Eigen::Matrix<S, 5, 1>& l) {
+void q_and_lambda(const std::array<S, kSampleInputs>& z, Eigen::Matrix<S, 5, 1>& q,
+                  Eigen::Matrix<S, 5, 1>& l) {
   for (int r = 0; r < 4; ++r) {
     q(r) = z[r];
     l(r) = z[5 + r];
@@ -426,7 +428,6 @@ void StepEvaluator::objective_and_constraints(const Eigen::VectorXd& p, GaitProb
 
 template <class S2>
 void StepEvaluator::derivatives_in(const Eigen::VectorXd& p, GaitProblemOutput& out) const {
-  auto T0 = std::chrono::steady_clock::now();
   const Coefficients co = coefficients(p);
   const int np = np_;
   const int last = np - 1;
@@ -483,10 +484,8 @@ void StepEvaluator::derivatives_in(const Eigen::VectorXd& p, GaitProblemOutput& 
     for (int k = 0; k < kSampleOutputs; ++k) in.phys[i][k] = lift<S2>(local[k].value(), chained.col(k));
     q_and_lambda(zp, in.q[i], in.lambda[i]);
   }
-  auto T1 = std::chrono::steady_clock::now();
   StepResult<S2> r;
   assemble(in, constants(spec_, co.alpha(2, 0)), layout_, r);
-  auto T2 = std::chrono::steady_clock::now();
   out.objective = r.energies.c_t.value();
   out.gradient = gradient_of(r.energies.c_t, np);
   const int mi = static_cast<int>(r.ineq.size()), me = static_cast<int>(r.eq.size());
@@ -502,8 +501,6 @@ void StepEvaluator::derivatives_in(const Eigen::VectorXd& p, GaitProblemOutput& 
     out.equality(k) = r.eq[k].value();
     out.equality_jacobian.row(k) = gradient_of(r.eq[k], np).transpose();
   }
-  auto T3 = std::chrono::steady_clock::now();
-  if (std::getenv("GAIT_TIMING")) fprintf(stderr, "level1 %.2f ms, level2 %.2f ms, extract %.2f ms\n", std::chrono::duration<double>(T1-T0).count()*1e3, std::chrono::duration<double>(T2-T1).count()*1e3, std::chrono::duration<double>(T3-T2).count()*1e3);
 }
 
 void StepEvaluator::with_derivatives(const Eigen::VectorXd& p, GaitProblemOutput& out) const {

@@ -12,7 +12,7 @@ namespace stride::models::bauer::detail {
 
 /// α_0 … α_M and θ± with their derivatives with respect to p (P = num_parameters()).
 struct Coefficients {
-  Eigen::MatrixXd alpha;                 // 4 × (M+1)
+  Eigen::MatrixXd alpha;  // 4 × (M+1)
   double theta_plus = 0, theta_minus = 0;
   std::vector<hybrid::Dual> alpha0, alpha1;  // 4 each, derivatives of size P
   hybrid::Dual theta_plus_d, theta_minus_d;

@@ -38,10 +38,12 @@ TEST(BauerGaitProblem, DegreeElevationKeepsTheCurve) {
   ASSERT_EQ(b.cols(), 10);
   for (double s : {0.0, 0.13, 0.5, 0.91, 1.0}) {
     Eigen::VectorXd va = Eigen::VectorXd::Zero(2), vb = Eigen::VectorXd::Zero(2);
-    for (int j = 0; j <= 3; ++j) va += a.col(j) * std::tgamma(4) / (std::tgamma(j + 1) * std::tgamma(4 - j)) *
-                                          std::pow(s, j) * std::pow(1 - s, 3 - j);
-    for (int j = 0; j <= 9; ++j) vb += b.col(j) * std::tgamma(10) / (std::tgamma(j + 1) * std::tgamma(10 - j)) *
-                                          std::pow(s, j) * std::pow(1 - s, 9 - j);
+    for (int j = 0; j <= 3; ++j)
+      va += a.col(j) * std::tgamma(4) / (std::tgamma(j + 1) * std::tgamma(4 - j)) * std::pow(s, j) *
+            std::pow(1 - s, 3 - j);
+    for (int j = 0; j <= 9; ++j)
+      vb += b.col(j) * std::tgamma(10) / (std::tgamma(j + 1) * std::tgamma(10 - j)) * std::pow(s, j) *
+            std::pow(1 - s, 9 - j);
     EXPECT_LT((va - vb).norm(), 1e-13) << s;
   }
   EXPECT_THROW(elevate_bezier(a, 2), std::invalid_argument);
@@ -104,7 +106,8 @@ TEST(BauerGaitProblem, NetActuatorWorkBalancesTheImpactLoss) {
   CouplingSet lsls;
   lsls.couplings.push_back({Coupling::kShankShank, 2250.0, 1.0, 0.0, 0.364});
   const double e401 = imbalance(lsls, 401), e801 = imbalance(lsls, 801), e1601 = imbalance(lsls, 1601);
-  RecordProperty("imbalance_401_801_1601", std::to_string(e401) + " " + std::to_string(e801) + " " + std::to_string(e1601));
+  RecordProperty("imbalance_401_801_1601",
+                 std::to_string(e401) + " " + std::to_string(e801) + " " + std::to_string(e1601));
   EXPECT_NEAR(e801 / e401, 0.25, 0.05);
   EXPECT_NEAR(e1601 / e801, 0.25, 0.05);
   EXPECT_LT(std::abs(e1601), 2e-6);

@@ -49,11 +49,11 @@ struct NonlinearProgram {
 
 /// Stopping rules of solve_nlp (NLopt's, applied by SLSQP).
 struct NlpOptions {
-  double ftol_rel = 1e-10;              ///< relative change of f between iterations
-  double xtol_rel = 1e-10;              ///< relative change of x
-  double constraint_tolerance = 1e-8;   ///< allowed violation of each constraint (NLopt's tol)
-  int max_evaluations = 2000;           ///< model evaluations at most
-  double max_seconds = 0.0;             ///< wall-clock limit (0: none)
+  double ftol_rel = 1e-10;             ///< relative change of f between iterations
+  double xtol_rel = 1e-10;             ///< relative change of x
+  double constraint_tolerance = 1e-8;  ///< allowed violation of each constraint (NLopt's tol)
+  int max_evaluations = 2000;          ///< model evaluations at most
+  double max_seconds = 0.0;            ///< wall-clock limit (0: none)
   /// \throws std::invalid_argument on negative tolerances or a non-positive evaluation limit.
   void validate() const;
 };
@@ -75,11 +75,11 @@ std::string to_string(NlpStatus status);
 /// Result of solve_nlp.
 struct NlpResult {
   NlpStatus status = NlpStatus::kFailure;
-  std::string message;       ///< NLopt's return code and any model error
-  Eigen::VectorXd x;         ///< final point
-  double objective = 0.0;    ///< f(x)
-  double max_violation = 0;  ///< max(max c_I⁺, max |c_E|) at x
-  int evaluations = 0;       ///< model evaluations (each one computed values and derivatives)
+  std::string message;             ///< NLopt's return code and any model error
+  Eigen::VectorXd x;               ///< final point
+  double objective = 0.0;          ///< f(x)
+  double max_violation = 0;        ///< max(max c_I⁺, max |c_E|) at x
+  int evaluations = 0;             ///< model evaluations (each one computed values and derivatives)
   int value_only_evaluations = 0;  ///< of those, evaluations without derivatives
   [[nodiscard]] bool usable() const {
     return status == NlpStatus::kConverged || status == NlpStatus::kRoundoffLimited;
@@ -88,6 +88,7 @@ struct NlpResult {
 
 /// Minimizes the program from x0 with SLSQP. \throws std::invalid_argument on an invalid program,
 /// options, or an x0 of the wrong size or non-finite.
-NlpResult solve_nlp(const NonlinearProgram& program, const Eigen::VectorXd& x0, const NlpOptions& options = {});
+NlpResult solve_nlp(const NonlinearProgram& program, const Eigen::VectorXd& x0,
+                    const NlpOptions& options = {});
 
 }  // namespace stride::analysis

@@ -76,7 +76,7 @@ struct BauerStudyOptions {
   /// Multi-start: also re-solve every speed from the other configurations' optimum at that speed
   /// and keep the best feasible result (doubles the cost; off by default).
   bool cross_starts = false;
-  bool verify = true;                  ///< full-model verification of every optimized gait
+  bool verify = true;  ///< full-model verification of every optimized gait
   /// Its settings; the defaults deviate from the scenario's [solver] as the HZD scenarios do: the
   /// orbit and its monodromy at rtol 1e-11, the basin samples at 1e-8, Newton to 1e-8, and basin
   /// samples classified by contraction (0.9).
@@ -85,9 +85,9 @@ struct BauerStudyOptions {
   /// zero dynamics do not depend on them, the transverse multipliers do): ω = max(gain_omega,
   /// gain_periods / T) so that the tracking errors decay over ω T ≥ gain_periods before each
   /// impact, also for the short steps (T ≈ 0.11 s) of the coupled robot.
-  double gain_omega = 20.0;    ///< [rad/s]
+  double gain_omega = 20.0;  ///< [rad/s]
   double gain_periods = 5.0;
-  int threads = 0;                     ///< 0: all cores
+  int threads = 0;  ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.
   void validate() const;
   /// validate() (every option is a setting; kept for the study registry).
@@ -96,11 +96,11 @@ struct BauerStudyOptions {
 
 /// The optimized gait at one speed and everything derived from it.
 struct BauerSpeedResult {
-  double speed = 0;                ///< target v̄ [m/s]
-  analysis::NlpResult nlp;         ///< the kept solve
-  std::string start;               ///< where its start came from ("test gait", "warm 1.2 m/s", ...)
-  int solves = 0;                  ///< solves tried at this speed (multi-start)
-  double seconds = 0;              ///< wall time of the solves [s]
+  double speed = 0;         ///< target v̄ [m/s]
+  analysis::NlpResult nlp;  ///< the kept solve
+  std::string start;        ///< where its start came from ("test gait", "warm 1.2 m/s", ...)
+  int solves = 0;           ///< solves tried at this speed (multi-start)
+  double seconds = 0;       ///< wall time of the solves [s]
   /// The kept point has a limit cycle and meets every constraint (to 10× the NLP tolerance);
   /// `nlp.status` says whether SLSQP converged or stopped at its evaluation cap.
   bool feasible = false;
@@ -127,7 +127,8 @@ struct BauerSpeedResult {
 struct BauerConfigurationResult {
   BauerConfiguration configuration;
   std::vector<BauerSpeedResult> speeds;  ///< in the order of the options' speeds
-  std::optional<double> ct_mean, estat_mean;  ///< over the midpoints 0.4 … 2.2 (eq. (74)); empty if one failed
+  std::optional<double> ct_mean,
+      estat_mean;  ///< over the midpoints 0.4 … 2.2 (eq. (74)); empty if one failed
   [[nodiscard]] const BauerSpeedResult* at(double speed) const;
 };
 

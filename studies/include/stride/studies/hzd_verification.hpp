@@ -69,9 +69,9 @@ struct HzdVerificationOptions {
   /// that the full model finds the orbit from off it; optimized gaits whose contact constraints
   /// are active on the orbit need a start on it (1.0), or the first step leaves the friction cone.
   double orbit_guess = 1.05;
-  bool basin = true;                      ///< compute the full-model basin edges
-  double basin_tolerance = 1e-4;          ///< converged when |L1 − L1*| ≤ this · |L1*|
-  int basin_steps = 60;                   ///< returns per sample at most
+  bool basin = true;              ///< compute the full-model basin edges
+  double basin_tolerance = 1e-4;  ///< converged when |L1 − L1*| ≤ this · |L1*|
+  int basin_steps = 60;           ///< returns per sample at most
   /// > 0: a sample also counts as converged once, after ≥ 2 returns without a failure, its
   /// |L1 − L1*| has shrunk to this fraction of the start's (label "converged", detail
   /// "contracted"). For gaits with δ0² near 1, whose samples need hundreds of returns to reach

@@ -62,7 +62,7 @@ struct GaitProblemSpec {
   /// The step must keep |L1| ≥ momentum_margin · |L1⁻*| (the robot does not stall; a strict
   /// version of L1(θ)² > 0 in eq. (55)).
   double momentum_margin = 0.1;
-  double min_phase_span = 0.05;  ///< θ⁺ − θ⁻ ≥ this [rad] (θ strictly decreasing, eq. (8))
+  double min_phase_span = 0.05;      ///< θ⁺ − θ⁻ ≥ this [rad] (θ strictly decreasing, eq. (8))
   double max_impact_factor = 0.999;  ///< δ0² ≤ this (a stable fixed point, eq. (61))
   /// Design margins on the contact conditions, so that the optimum does not lie ON the full
   /// model's failure guards (a verification started on the orbit would then graze them):
@@ -76,6 +76,9 @@ struct GaitProblemSpec {
   /// fraction): zero at touchdown and lift-off, the margin at mid-step, so that the continuous
   /// foot path between samples does not scuff the ground (eq. (72) asks r2y ≥ 0 at the samples).
   double clearance_margin = 0.002;
+  /// Knees at most −knee_margin [rad] (eq. (73) asks q3, q4 ≤ 0): a straight stance knee at the
+  /// constraint would read as hyperextension of the SLSQP tolerance in the full-model check.
+  double knee_margin = 1e-4;
   /// \throws std::invalid_argument on a degree < 3, n_θ < 3, non-positive speed, μ0 < 0, margins
   ///         out of range, or invalid couplings/actuator.
   void validate() const;
@@ -86,7 +89,7 @@ struct GaitProblemSpec {
 ///   n   margin − F1y/(mg)                 unilateral stance contact, eq. (69)
 ///   2n  (±F1x − μ' F1y)/(mg)              friction, eq. (70), μ' = μ0 − friction_margin
 ///   n−2 h(s) − r2y at the interior samples no ground penetration, eq. (72), h = clearance profile
-///   2n  q3, q4                           no knee hyperextension, eq. (73)
+///   2n  q3 + knee_margin, q4 + knee_margin  no knee hyperextension, eq. (73)
 ///   3   −F̂2y, ±F̂2x − μ' F̂2y              the impact impulse, eqs. (69)-(70)
 ///   1   liftoff_margin − ṙ2y(θ⁺)           the old stance foot lifts off, eq. (71)
 ///   2   δ0² − max_impact_factor, −δ0      a stable fixed point exists, L1 keeps its sign, eqs. (58)-(61)
@@ -108,20 +111,20 @@ struct GaitConstraintLayout {
 struct GaitValues {
   hzd::HzdGait gait;  ///< full coefficients α_0 … α_M and θ±
   double delta0 = 0, v0_minus = 0, v0_min = 0;
-  double l1_star = 0;  ///< L1⁻* (negative) [kg m²/s]
+  double l1_star = 0;         ///< L1⁻* (negative) [kg m²/s]
   bool cycle_exists = false;  ///< δ0² < 1, V0(θ⁻) > 0 and L1² > 0 on every sample (unfloored)
   double step_length = 0, step_time = 0, speed = 0;
-  Eigen::VectorXd theta, time, l1, theta_dot;  ///< per sample (n_θ)
-  Eigen::MatrixXd q;                           ///< Bauer coordinates q1..q5 (5 × n_θ) [rad]
-  Eigen::MatrixXd qd;                          ///< joint velocities q̇1..q̇4 (4 × n_θ) [rad/s]
-  Eigen::MatrixXd u;                           ///< joint torques (4 × n_θ) [N m], couplings included
-  Eigen::MatrixXd stance_force;                ///< F1 (2 × n_θ) [N], ground on robot, y up
-  Eigen::MatrixXd swing_foot;                  ///< r2 (2 × n_θ) [m] from the stance foot
+  Eigen::VectorXd theta, time, l1, theta_dot;         ///< per sample (n_θ)
+  Eigen::MatrixXd q;                                  ///< Bauer coordinates q1..q5 (5 × n_θ) [rad]
+  Eigen::MatrixXd qd;                                 ///< joint velocities q̇1..q̇4 (4 × n_θ) [rad/s]
+  Eigen::MatrixXd u;                                  ///< joint torques (4 × n_θ) [N m], couplings included
+  Eigen::MatrixXd stance_force;                       ///< F1 (2 × n_θ) [N], ground on robot, y up
+  Eigen::MatrixXd swing_foot;                         ///< r2 (2 × n_θ) [m] from the stance foot
   Eigen::Vector2d impulse = Eigen::Vector2d::Zero();  ///< F̂2 [N s]
-  double liftoff_velocity = 0;                         ///< ṙ2y(θ⁺) of the old stance foot [m/s]
-  double kinetic_plus = 0, kinetic_minus = 0;          ///< E_kin(θ⁺), E_kin(θ⁻) [J]
-  SpecificEnergies<double> energies;                   ///< c_T, e_mech±, e_imp, e_stat (eqs. (75)-(79))
-  Eigen::VectorXd inequality, equality;                ///< the constraints (layout above)
+  double liftoff_velocity = 0;                        ///< ṙ2y(θ⁺) of the old stance foot [m/s]
+  double kinetic_plus = 0, kinetic_minus = 0;         ///< E_kin(θ⁺), E_kin(θ⁻) [J]
+  SpecificEnergies<double> energies;                  ///< c_T, e_mech±, e_imp, e_stat (eqs. (75)-(79))
+  Eigen::VectorXd inequality, equality;               ///< the constraints (layout above)
   [[nodiscard]] double max_violation() const;
 };
 
