@@ -36,7 +36,9 @@ const Eigen::VectorXd& start_point() {
 const Eigen::VectorXd& warm_start() {
   static const Eigen::VectorXd p = [] {
     const GaitProblem p12 = make(1.2);
-    return stride::studies::optimize_bauer_gait(p12, start_point(), {}).nlp.x;
+    return stride::studies::optimize_bauer_gait(p12, start_point(),
+                                                stride::studies::BauerStudyOptions::default_nlp())
+        .nlp.x;
   }();
   return p;
 }
@@ -82,15 +84,23 @@ BENCHMARK(BM_BauerForwardDifferenceGradient)->Unit(benchmark::kMillisecond);
 void BM_BauerWarmStartedOptimization(benchmark::State& state) {
   const GaitProblem problem = make(1.0);
   const Eigen::VectorXd& p0 = warm_start();
-  stride::studies::BauerGaitSolve s;
+  double ct = 0;
+  int evaluations = 0, value_only = 0;
+  bool feasible = false, converged = false;
   for (auto _ : state) {
-    s = stride::studies::optimize_bauer_gait(problem, p0, {});
-    benchmark::DoNotOptimize(s.gait.energies.c_t);
+    const stride::studies::BauerGaitSolve s =
+        stride::studies::optimize_bauer_gait(problem, p0, stride::studies::BauerStudyOptions::default_nlp());
+    ct = s.gait.energies.c_t;
+    evaluations = s.nlp.evaluations;
+    value_only = s.nlp.value_only_evaluations;
+    feasible = s.feasible;
+    converged = s.nlp.status == stride::analysis::NlpStatus::kConverged;
+    benchmark::DoNotOptimize(ct);
   }
-  state.counters["evaluations"] = s.nlp.evaluations;
-  state.counters["value_only_evaluations"] = s.nlp.value_only_evaluations;
-  state.counters["c_T"] = s.gait.energies.c_t;
-  state.counters["feasible"] = s.feasible ? 1 : 0;
+  state.counters["evaluations"] = evaluations;
+  state.counters["value_only_evaluations"] = value_only;
+  state.counters["feasible"] = feasible ? 1 : 0;
+  state.counters["converged"] = converged ? 1 : 0;
 }
 BENCHMARK(BM_BauerWarmStartedOptimization)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3);
 

@@ -35,12 +35,13 @@ print(f"objective (c_T and {runs['BM_BauerObjective'][0]['constraints']:.0f} con
 print(f"exact gradient of all of them ({runs['BM_BauerExactGradient'][0]['parameters']:.0f} parameters): "
       f"{grad:.2f} ms = {grad / obj:.1f} objective evaluations (target <= 5)")
 print(f"forward differences: {fd:.1f} ms = {fd / grad:.1f}x the exact gradient")
-opt = runs["BM_BauerWarmStartedOptimization"]
+opt = next(v for k, v in runs.items() if k.startswith("BM_BauerWarmStartedOptimization"))
 times = [r["real_time"] * {"ms": 1e-3, "s": 1.0}[r["time_unit"]] for r in opt]
 print(f"warm-started optimization at 1.0 m/s (from the 1.2 m/s optimum): {min(times):.2f} s "
       f"(min of {len(times)}), {opt[0]['evaluations']:.0f} evaluations "
-      f"({opt[0]['value_only_evaluations']:.0f} without derivatives), c_T = {opt[0]['c_T']:.5f}, "
-      f"feasible = {opt[0]['feasible']:.0f} (target <= 0.5 s; Bauer2016 footnote 8: about 10 s in MATLAB)")
+      f"({opt[0]['value_only_evaluations']:.0f} without derivatives), "
+      f"feasible = {opt[0]['feasible']:.0f}, converged = {opt[0]['converged']:.0f} "
+      f"(target <= 0.5 s; Bauer2016 footnote 8: about 10 s in MATLAB)")
 s1, s2 = t("BM_BauerSweep/1/iterations:1/real_time") / 1e3, t("BM_BauerSweep/2/iterations:1/real_time") / 1e3
 c1 = runs["BM_BauerSweep/1/iterations:1/real_time"][0]["ct_mean"]
 c2 = runs["BM_BauerSweep/2/iterations:1/real_time"][0]["ct_mean"]

@@ -73,6 +73,12 @@ const ParameterSchema<BauerStudyOptions>& bauer_study_schema() {
               kPositive, 10.0)
         .flag("cross_starts", &O::cross_starts, "re-solve every speed from the other robot's optimum")
         .flag("verify", &O::verify, "verify every optimized gait on the full model")
+        .count("max_speed_halvings", &O::max_speed_halvings, "",
+               "retry a failed warm start through intermediate speeds (halvings)", 0, 6)
+        .real("gain_omega", &O::gain_omega, "rad/s", "PD gain ω of the verification, at least", kPositive,
+              1000.0)
+        .real("gain_periods", &O::gain_periods, "", "... and at least gain_periods / T (0: gain_omega only)",
+              0.0, 100.0)
         .count("threads", &O::threads, "", "worker threads (0: all cores)", 0, 1024)
         .include(&O::nlp, nlp)
         .include(&O::verification, verify);

@@ -58,6 +58,10 @@ struct BauerStudyOptions {
     // δ0² up to 0.995 with coupling: a sample needs ~1000 returns to reach 1e-4 of L1*; count it
     // as converged once its deviation has shrunk by 10 % without a fall (hzd_verification.hpp).
     v.basin_contraction = 0.9;
+    // The closed-form basins reach from ~0.05 L1* to ~2 L1* (δ0² near 1, min V0 small): search
+    // the full model's edges on [3 L1*, 0.02 L1*].
+    v.basin_lower = 3.0;
+    v.basin_upper = 0.02;
     return v;
   }
   std::string scenario = "bauer2016";

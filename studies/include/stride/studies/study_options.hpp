@@ -17,7 +17,8 @@ namespace stride::studies {
 const models::ParameterSchema<HzdStudyOptions>& hzd_study_schema();
 
 /// [study] name = "bauer2016": degree, n_theta, start_speed, max_evaluations, ftol_rel, xtol_rel,
-/// constraint_tolerance, cross_starts, verify, basin, basin_steps, edge_tolerance, threads.
+/// constraint_tolerance, cross_starts, verify, max_speed_halvings, gain_omega, gain_periods, basin,
+/// basin_steps, edge_tolerance, threads.
 const models::ParameterSchema<BauerStudyOptions>& bauer_study_schema();
 
 /// [study] name = "visser": every scalar of VisserOptions.
