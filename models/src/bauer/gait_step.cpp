@@ -16,10 +16,11 @@ using multibody::FiveLinkBiped;
 namespace {
 
 // The sample physics runs in forward AD on its 13 inputs with a FIXED-size gradient (no heap per
-// operation; 4× faster than hybrid::Dual here). Eigen's AutoDiffScalar is safe with a fixed size:
+// operation; 2.5× faster than hybrid::Dual here). Eigen's AutoDiffScalar is safe with a fixed size:
 // every scalar, constants included, carries a zeroed 13-vector (the size-0 defect that made
 // Stride write hybrid::Dual concerns dynamic sizes only, dual.hpp). The gait tests check these
-// derivatives against central differences and against hybrid::Dual.
+// derivatives against central differences, and this scalar against hybrid::Dual
+// (BauerGaitSample.FixedSizeAdMatchesDual).
 using SampleAd = Eigen::AutoDiffScalar<Eigen::Matrix<double, kSampleInputs, 1>>;
 
 double binomial(int n, int k) {
