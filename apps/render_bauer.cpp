@@ -118,7 +118,14 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
                         : "")
      << ". Every optimized gait is then verified on the full 10-state closed loop (Poincaré map at impact, "
      << "both monodromy methods, contact checks along one period, basin edges along L1⁻ by bisection). Study "
-     << "wall time " << format_rounded(r.seconds, 4) << " s.\n\n";
+     << "wall time " << format_rounded(r.seconds, 4) << " s. SLSQP status `max_evaluations`: the "
+     << o.nlp.max_evaluations << "-evaluation cap stopped it at a feasible point (every constraint within "
+     << format_rounded(10 * o.nlp.constraint_tolerance, 2)
+     << " in its scaled unit). The verification's PD gains are "
+     << "K_P = ω² I, K_D = 2ω I with ω = max(" << format_rounded(o.gain_omega, 3) << ", "
+     << format_rounded(o.gain_periods, 3)
+     << "/T) rad/s (the paper gives none; the zero-dynamics multiplier does "
+     << "not depend on them, the largest |λ| does).\n\n";
   for (const auto& c : r.configurations) {
     md << "**" << c.configuration.label << "** (`" << c.configuration.id
        << "`): c̄_T = " << format_optional(c.ct_mean, 5) << ", ē_stat = " << format_optional(c.estat_mean, 5)
@@ -146,8 +153,7 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
          << (s.verification && s.verification->basin_rel
                  ? " (" + s.verification->lo_cause + " / " + s.verification->hi_cause + ")"
                  : std::string())
-         << " | "
-         << violations(s) << " | " << s.start << " |\n";
+         << " | " << violations(s) << " | " << s.start << " |\n";
     }
     md << "\n";
   }
