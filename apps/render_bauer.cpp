@@ -117,9 +117,9 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
                           "feasible optimum is kept"
                         : "")
      << ". Every optimized gait is then verified on the full 10-state closed loop (Poincaré map at impact, "
-     << "both monodromy methods, contact checks along one period, basin edges along L1⁻ by bisection). Study "
-     << "wall time " << format_rounded(r.seconds, 4) << " s. SLSQP status `max_evaluations`: the "
-     << o.nlp.max_evaluations << "-evaluation cap stopped it at a feasible point (every constraint within "
+     << "both monodromy methods, contact checks along one period, basin edges along L1⁻ by bisection). "
+     << "SLSQP status `max_evaluations`: the " << o.nlp.max_evaluations
+     << "-evaluation cap stopped it at a feasible point (every constraint within "
      << format_rounded(10 * o.nlp.constraint_tolerance, 2)
      << " in its scaled unit). The verification's PD gains are "
      << "K_P = ω² I, K_D = 2ω I with ω = max(" << format_rounded(o.gain_omega, 3) << ", "

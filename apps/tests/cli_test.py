@@ -18,7 +18,7 @@ import shutil
 import subprocess
 import sys
 
-TIMEOUT_S = 240  # one `stride report` takes ~45 s on 2 shared cores (HZD and Visser studies)
+TIMEOUT_S = 240  # one `stride report` on the reduced scenarios takes ~60 s on 2 shared cores
 
 # Bouncing ball of scenarios/bouncing_ball.toml: h0 = 1 m, v0 = 0, g = 9.81 m/s², e = 0.8.
 G, E, H0 = 9.81, 0.8, 1.0
@@ -256,9 +256,23 @@ def check_missing(o):
                        "missing scenarios directory")
 
 
+def reduced_scenarios(o):
+    """The shipped scenarios, with the Bauer2016 study reduced (degree 6, n_θ = 101, no basin
+    scan): the full study takes ~3.5 min of `make report`; here it only has to run through the
+    same pipeline (optimization, verification, claims, figure) in seconds."""
+    scen = fresh_dir(os.path.join(o.work, "scenarios_reduced"))
+    src = os.path.join(o.source, "scenarios")
+    for name in os.listdir(src):
+        if name.endswith(".toml"):
+            shutil.copy(os.path.join(src, name), scen)
+    with open(os.path.join(scen, "bauer2016.toml"), "a") as f:
+        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n")
+    return scen
+
+
 def report(o, out, env=None):
     out = fresh_dir(out)
-    p = run(["report", "--out", out], o.stride, env=env)
+    p = run(["report", "--scenarios", reduced_scenarios(o), "--out", out], o.stride, env=env)
     check(p.returncode == 0, f"report: exit {p.returncode}, stderr {p.stderr!r}")
     for name in ("bouncing_ball", "bouncing_ball_zeno", "impact_chain", "rimless_wheel", "visser_feet",
                  "visser_knees", "visser_passive", "visser_vslip"):
@@ -289,6 +303,13 @@ def check_report(o):
     hzd_claims = {f"hzd.{robot}.{q}" for robot in ("bauer", "rabbit") for q in ("delta0_sq", "l1_star", "basin_rel")}
     expected |= hzd_claims
     check(expected <= set(claims), f"claim ids {sorted(claims)}")
+    # The Bauer2016 section (reduced study): its claims are computed, its figure data written.
+    bauer = {cid for cid in claims if cid.startswith("bauer.")}
+    check(len(bauer) == 23, f"Bauer2016 claims {sorted(bauer)}")
+    check(all(claims[c]["verdict"] != "not-computed" for c in bauer - {"bauer.lsls.basin_min"}),
+          f"Bauer2016 claims not computed: {[c for c in bauer if claims[c]['verdict'] == 'not-computed']}")
+    check(os.path.isfile(os.path.join(out, "bauer2016_bauer.json")), "bauer2016_bauer.json missing")
+    check("#### Bauer2016: optimal gaits" in md, "report.md lacks the Bauer2016 section")
     # These must reproduce (analytic references and the closed-form HZD); other claims may differ
     # from their papers, which the report explains.
     for cid in expected:

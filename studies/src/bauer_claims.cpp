@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "stride/studies/text.hpp"
 
@@ -43,6 +44,15 @@ std::optional<double> energy_at(const BauerConfigurationResult* c, double speed,
     default:
       return std::nullopt;
   }
+}
+
+// Where a per-speed number comes from: the solve at that speed.
+std::string at_note(const BauerConfigurationResult* c, double speed) {
+  const BauerSpeedResult* s = c ? c->at(speed) : nullptr;
+  if (!s) return "no gait at " + format_rounded(speed, 3) + " m/s";
+  return "SLSQP " + analysis::to_string(s->nlp.status) + " after " + std::to_string(s->nlp.evaluations) +
+         " evaluations at " + format_rounded(speed, 3) + " m/s (" + s->start + ")" +
+         (s->feasible ? "" : "; no feasible gait");
 }
 
 std::optional<double> saving(std::optional<double> without, std::optional<double> with) {
@@ -83,10 +93,11 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
   const BauerConfigurationResult* noec = r.find("noec");
   const BauerConfigurationResult* lsls = r.find("lsls");
   const std::string& sc = o.scenario;
-  auto mean_note = [](const BauerConfigurationResult* c) {
+  auto mean_note = [&o](const BauerConfigurationResult* c) {
     return std::string(
                "mean over the 10 midpoints 0.4 … 2.2 m/s (eq. (74)) of SLSQP optima with exact gradients, ") +
-           "n_α = 21, n_θ = 401" + (c && !c->ct_mean ? "; a speed has no feasible optimum" : "");
+           "n_α = " + std::to_string(o.degree) + ", n_θ = " + std::to_string(o.n_theta) +
+           (c && !c->ct_mean ? "; a speed has no feasible optimum" : "");
   };
   auto push = [&](const std::string& id, const std::string& what, double paper, std::optional<double> ours,
                   const std::string& unit, double tol, std::string note) {
@@ -107,30 +118,30 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
        lsls ? lsls->estat_mean : std::nullopt, "", 0.2,
        mean_note(lsls) + "; saving " + format_optional(es_saving, 4) + " (paper 0.884)");
   push("bauer.noec.step_2p3", "step length r2x(θ⁻) at 2.3 m/s without coupling", 0.661,
-       energy_at(noec, 2.3, 0), "m", 0.1, "");
+       energy_at(noec, 2.3, 0), "m", 0.1, at_note(noec, 2.3));
   push("bauer.lsls.step_2p3", "step length r2x(θ⁻) at 2.3 m/s with ls_ls", 0.249, energy_at(lsls, 2.3, 0),
-       "m", 0.1, "");
+       "m", 0.1, at_note(lsls, 2.3));
   const std::string trunk = "max forward trunk inclination −q5 over the step";
   push("bauer.noec.trunk_0p3", trunk + " at 0.3 m/s without coupling", 1.09,
-       value_at(noec, 0.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, "");
+       value_at(noec, 0.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, at_note(noec, 0.3));
   push("bauer.noec.trunk_2p3", trunk + " at 2.3 m/s without coupling", 24.5,
-       value_at(noec, 2.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, "");
+       value_at(noec, 2.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, at_note(noec, 2.3));
   push("bauer.lsls.trunk_0p3", trunk + " at 0.3 m/s with ls_ls", 0.68,
-       value_at(lsls, 0.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, "");
+       value_at(lsls, 0.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, at_note(lsls, 0.3));
   push("bauer.lsls.trunk_2p3", trunk + " at 2.3 m/s with ls_ls", 13.8,
-       value_at(lsls, 2.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, "");
+       value_at(lsls, 2.3, &BauerSpeedResult::trunk_max_deg), "deg", 0.25, at_note(lsls, 2.3));
   push("bauer.noec.sway_2p3", "trunk sway max q5 − min q5 at 2.3 m/s without coupling", 2.00,
-       value_at(noec, 2.3, &BauerSpeedResult::trunk_sway_deg), "deg", 0.25, "");
+       value_at(noec, 2.3, &BauerSpeedResult::trunk_sway_deg), "deg", 0.25, at_note(noec, 2.3));
   push("bauer.lsls.sway_2p3", "trunk sway at 2.3 m/s with ls_ls", 0.415,
-       value_at(lsls, 2.3, &BauerSpeedResult::trunk_sway_deg), "deg", 0.25, "");
+       value_at(lsls, 2.3, &BauerSpeedResult::trunk_sway_deg), "deg", 0.25, at_note(lsls, 2.3));
   push("bauer.noec.knee_brake_2p3", "stance-knee braking range q3(θ⁺) − min q3 at 2.3 m/s without coupling",
-       18.2, value_at(noec, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, "");
+       18.2, value_at(noec, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, at_note(noec, 2.3));
   push("bauer.lsls.knee_brake_2p3", "stance-knee braking range at 2.3 m/s with ls_ls", 8.88,
-       value_at(lsls, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, "");
+       value_at(lsls, 2.3, &BauerSpeedResult::knee_brake_deg), "deg", 0.2, at_note(lsls, 2.3));
   push("bauer.noec.emech_share_2p3", "e_mech⁺ / c_T at 2.3 m/s without coupling", 0.815,
-       energy_at(noec, 2.3, 1), "", 0.05, "");
+       energy_at(noec, 2.3, 1), "", 0.05, at_note(noec, 2.3));
   push("bauer.noec.emech_recovered_2p3", "e_mech⁻ / e_mech⁺ at 2.3 m/s without coupling", 0.887,
-       energy_at(noec, 2.3, 2), "", 0.05, "");
+       energy_at(noec, 2.3, 2), "", 0.05, at_note(noec, 2.3));
   std::optional<double> ratio;
   if (auto fds = value_at(noec, 2.3, &BauerSpeedResult::f_ds),
       fsm = value_at(noec, 2.3, &BauerSpeedResult::f_sm0);
@@ -140,9 +151,9 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
        2.56, ratio, "", 0.1,
        "f_DS = 1/(2T); f_SM0 by eq. (81) with the swing leg averaged over the step in time");
   push("bauer.noec.fsm_2p3", "swing-leg eigenfrequency f_SM0 at 2.3 m/s without coupling (eq. (81))", 0.672,
-       value_at(noec, 2.3, &BauerSpeedResult::f_sm0), "Hz", 0.05, "");
+       value_at(noec, 2.3, &BauerSpeedResult::f_sm0), "Hz", 0.05, at_note(noec, 2.3));
   push("bauer.lsls.fsm_2p3", "f_SM0 at 2.3 m/s with ls_ls acting at the hip, k_LJ = 2250 N m/rad", 4.44,
-       value_at(lsls, 2.3, &BauerSpeedResult::f_sm0), "Hz", 0.05, "");
+       value_at(lsls, 2.3, &BauerSpeedResult::f_sm0), "Hz", 0.05, at_note(lsls, 2.3));
   for (const BauerConfigurationResult* c : {noec, lsls}) {
     if (!c) continue;
     std::string note;
