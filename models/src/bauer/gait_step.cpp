@@ -45,6 +45,7 @@ S lift(double value, const Eigen::VectorXd& derivatives) {
   }
 }
 
+// Derivative vector of size p (an empty Dual gradient is zero).
 template <class S>
 Eigen::VectorXd gradient_of(const S& x, int p) {
   if constexpr (std::is_same_v<S, Dual>) {
@@ -52,11 +53,6 @@ Eigen::VectorXd gradient_of(const S& x, int p) {
   } else {
     return x.derivatives();
   }
-}
-
-// Derivative vector of size p (an empty one is zero).
-Eigen::VectorXd grad(const Dual& x, int p) {
-  return x.derivatives().size() == 0 ? Eigen::VectorXd::Zero(p) : x.derivatives();
 }
 
 // Constants of the sums over samples.
@@ -284,8 +280,8 @@ Coefficients StepEvaluator::coefficients(const Eigen::VectorXd& p) const {
   jv.rightCols<5>() = t_inv_ * jac.block(5, 5, 5, 5) * t_;
   Eigen::MatrixXd x(np_, 10);
   for (int k = 0; k < 5; ++k) {
-    x.col(k) = grad(qminus(k), np_);
-    x.col(5 + k) = grad(lminus(k), np_);
+    x.col(k) = gradient_of(qminus(k), np_);
+    x.col(5 + k) = gradient_of(lminus(k), np_);
   }
   Eigen::Matrix<Dual, 5, 1> vplus, dy;
   for (int k = 0; k < 5; ++k) vplus(k) = Dual(v_val(k), x * jv.row(k).transpose());
@@ -433,21 +429,21 @@ void StepEvaluator::derivatives_in(const Eigen::VectorXd& p, GaitProblemOutput& 
   const int np = np_;
   const int last = np - 1;
   const double span = co.theta_minus - co.theta_plus;
-  const Eigen::VectorXd d_tp = grad(co.theta_plus_d, np);
+  const Eigen::VectorXd d_tp = gradient_of(co.theta_plus_d, np);
   Eigen::VectorXd d_span = -d_tp;
   d_span(last) += 1.0;
   // ∂α_j[r]/∂p as columns: j ≥ 2 unit vectors, j = 0, 1 from the impact invariance.
   Eigen::MatrixXd d_a0(np, 4), d_a1(np, 4);
   for (int r = 0; r < 4; ++r) {
-    d_a0.col(r) = grad(co.alpha0[r], np);
-    d_a1.col(r) = grad(co.alpha1[r], np);
+    d_a0.col(r) = gradient_of(co.alpha0[r], np);
+    d_a1.col(r) = gradient_of(co.alpha1[r], np);
   }
   StepInputs<S2> in;
   in.phys.resize(n_);
   in.q.resize(n_);
   in.lambda.resize(n_);
   in.theta_plus = lift<S2>(co.theta_plus, d_tp);
-  in.theta_minus = lift<S2>(co.theta_minus, grad(co.theta_minus_d, np));
+  in.theta_minus = lift<S2>(co.theta_minus, gradient_of(co.theta_minus_d, np));
   const auto& bp = spec_.biped->params();
   const multibody::PlanarTree& aug = spec_.biped->augmented();
   Eigen::MatrixXd zjac(np, kSampleInputs), ojac(kSampleInputs, kSampleOutputs);
