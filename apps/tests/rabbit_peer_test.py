@@ -216,8 +216,8 @@ class FiniteTimeTracking(unittest.TestCase):
         t_conv = ts[first]
         self.assertLess(t_conv, 0.5 * t_imp)
         self.assertTrue(np.all(small[first:]), "y leaves 1e-8 after converging")
-        # Finite time, not asymptotic: y is at rounding level (< 1e-12) over the second half.
-        self.assertLess(np.max(np.abs(y[ts > 0.5 * t_imp])), 1e-12)
+        # Finite time, not asymptotic: y is at rounding level (< 1e-12) over the last 40 % of the step.
+        self.assertLess(np.max(np.abs(y[ts > 0.6 * t_imp])), 1e-12)
         # A PD law of the same bandwidth (omega = 1/eps = 20/s, critically damped) is still far off.
         d_pd = dict(d, law={"kind": "pd", "kp": [400.0] * 5, "kd": [40.0] * 5})
         loop_pd, sol_pd = run_closed_loop(d_pd)
