@@ -5,6 +5,15 @@ Usage:
   /usr/bin/python3 scripts/rabbit_peer.py INPUT.json OUTPUT.json
   /usr/bin/python3 scripts/rabbit_peer.py --write-example INPUT.json   (a hand-made test input)
 
+INPUT: {"model": {femur/tibia/torso _length, _mass, _inertia, _com [m, kg, kg m^2, m from the
+hip/knee/hip], "gravity", "stiffness" K [N m/rad], "offset" q0 [rad]}, "reference": 5x5 a[j][k],
+"law": {"kind": "finite_time", "epsilon": [5], "alpha": [5]} or {"kind": "pd", "kp": [5],
+"kd": [5]}, "x0": [12], "rtol", "atol", "t_max" [s], "repeat": N, optional "method" (DOP853
+default, LSODA, Radau)}. OUTPUT: {"t_impact" [s], "x_minus": [12], "x_plus": [12],
+"rhs_evaluations", "steps" (accepted solver steps, the last one cut at the event), of one run;
+"seconds_per_step": mean process CPU time of integration + reset over the N runs; "method"}.
+Exit status 1 with one line "rabbit_peer.py: what: expected X, got Y" on bad input or no impact.
+
 Paper: K. D. Farrell, C. Chevallereau, E. R. Westervelt, "Energetic effects of adding springs at
 the passive ankles of a walking biped robot" (Secs. II-III). The dynamics are derived here from
 the paper's description, independently of Stride's C++:

@@ -20,8 +20,12 @@ import sys
 import tempfile
 import unittest
 
-import numpy as np
-from scipy.integrate import quad, solve_ivp
+try:
+    import numpy as np
+    from scipy.integrate import quad, solve_ivp
+except ImportError as exc:  # CTest skips on 77 (SKIP_RETURN_CODE) without python3-numpy/-scipy
+    print(f"rabbit_peer_test.py: skipped, {exc}")
+    sys.exit(77)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCRIPT = os.path.join(ROOT, "scripts", "rabbit_peer.py")
@@ -204,6 +208,9 @@ class FiniteTimeTracking(unittest.TestCase):
     def test_output_reaches_zero_in_finite_time_then_tracks(self):
         d = rp.example_input()
         loop, sol = run_closed_loop(d)
+        # Precondition of eq. (16): I(s) = d5(q^d(s)) dq^d/ds keeps one sign (here > 10 kg m^2/s).
+        i_s = [loop.r.momentum_row(loop.ref(s)[0]) @ loop.ref(s)[1] for s in np.linspace(0.0, 1.0, 101)]
+        self.assertGreater(min(i_s), 10.0)
         self.assertEqual(sol.status, 1)
         t_imp = sol.t_events[0][0]
         ts = np.linspace(0.0, t_imp, 2001)
