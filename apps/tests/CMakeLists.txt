@@ -33,3 +33,8 @@ foreach(check help orbit floquet basin checkpoint progress mpi errors continue)
                    --mpi ${STRIDE_CLI_HAS_MPI} ${check})
   set_tests_properties(stride_cli.analysis_${check} PROPERTIES TIMEOUT 300 LABELS cli SKIP_RETURN_CODE 77)
 endforeach()
+
+# The independent scipy peer of the RABBIT time-scaling closed loop (scripts/rabbit_peer.py, used
+# by bench/run_farrell_peer.sh): its own self-test (energy, eq. (4), impact, finite-time law).
+add_test(NAME rabbit_peer COMMAND ${STRIDE_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rabbit_peer_test.py)
+set_tests_properties(rabbit_peer PROPERTIES TIMEOUT 300 LABELS python SKIP_RETURN_CODE 77)
