@@ -27,6 +27,7 @@ add_executable(stride_cli
   stability.cpp
   study.cpp
   render_bauer.cpp
+  render_farrell.cpp
   render_hzd.cpp
   render_swing.cpp
   render_vslip.cpp

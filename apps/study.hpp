@@ -17,6 +17,7 @@
 #include "run.hpp"
 #include "stride/models/parameters.hpp"
 #include "stride/studies/bauer_study.hpp"
+#include "stride/studies/farrell_study.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/solver.hpp"
 #include "stride/studies/text.hpp"
@@ -95,8 +96,11 @@ StudyOutput run_study(const StudyContext& context);
 /// The HZD cross-check study and its renderer (render_hzd.cpp).
 StudyInfo hzd_study_info();
 StudyInfo bauer_study_info();
+StudyInfo farrell_study_info();
 StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStudyOptions& options,
                                const studies::BauerStudyResult& result);
+StudyOutput render_farrell_study(const StudyContext& ctx, const studies::FarrellStudyOptions& options,
+                                 const studies::FarrellStudyResult& result);
 StudyOutput render_hzd_study(const StudyContext& ctx, const studies::HzdStudyOptions& options,
                              const studies::HzdStudyResult& result);
 

@@ -83,6 +83,26 @@ StudyInfo bauer_study_info() {
   return info;
 }
 
+StudyInfo farrell_study_info() {
+  StudyInfo info = describe(
+      "farrell",
+      "Farrell reproduction: RABBIT with ankle springs under time-scaling control at 1.25 m/s, optimal "
+      "motions and springs (Tables II-III), costs of walking and standing, verified on the full model",
+      "rabbit.farrell", [](std::string_view model) { return model == "rabbit.farrell"; },
+      studies::farrell_study_schema());
+  info.run = [](const StudyContext& ctx, const models::ParameterSet& values) {
+    const auto start = std::chrono::steady_clock::now();
+    const Scenario& sc = ctx.run.scenario;
+    studies::FarrellStudyOptions o = studies::farrell_study_schema().read(values);
+    o.scenario = sc.name;
+    o.verification.solver = sc.options;
+    StudyOutput out = render_farrell_study(ctx, o, studies::run_farrell_study(o));
+    out.summary += ", " + seconds_since(start);
+    return out;
+  };
+  return info;
+}
+
 StudyInfo visser_study_info() {
   StudyInfo info = describe(
       "visser",

@@ -267,6 +267,8 @@ def reduced_scenarios(o):
             shutil.copy(os.path.join(src, name), scen)
     with open(os.path.join(scen, "bauer2016.toml"), "a") as f:
         f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n")
+    with open(os.path.join(scen, "farrell.toml"), "a") as f:
+        f.write("# reduced for the CLI tests (cli_test.py)\nn_samples = 31\ncase1_grid = 0\nmax_evaluations = 60\n")
     return scen
 
 
@@ -310,6 +312,14 @@ def check_report(o):
           f"Bauer2016 claims not computed: {[c for c in bauer if claims[c]['verdict'] == 'not-computed']}")
     check(os.path.isfile(os.path.join(out, "bauer2016_bauer.json")), "bauer2016_bauer.json missing")
     check("#### Bauer2016: optimal gaits" in md, "report.md lacks the Bauer2016 section")
+    # The Farrell section (reduced study): every claim id is there, its figure data written.
+    farrell = {cid for cid in claims if cid.startswith("farrell.")}
+    for cid in ("farrell.case2.k0.cw", "farrell.case2.k50_q3p3.cw", "farrell.case3.l15.k", "farrell.qa.v1p25.min",
+                "farrell.table2.arithmetic", "farrell.theory.delta_sq", "farrell.stable"):
+        check(cid in farrell, f"Farrell claim {cid} missing: {sorted(farrell)}")
+    check(claims["farrell.table2.arithmetic"]["verdict"] == "reproduced", "Table II arithmetic")
+    check(os.path.isfile(os.path.join(out, "farrell_farrell.json")), "farrell_farrell.json missing")
+    check("#### Farrell: RABBIT with ankle springs" in md, "report.md lacks the Farrell section")
     # These must reproduce (analytic references and the closed-form HZD); other claims may differ
     # from their papers, which the report explains.
     for cid in expected:

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "stride/models/hzd/walker_model.hpp"
+#include "stride/models/rabbit/farrell_instance.hpp"
 #include "stride/models/slip/slip_registry.hpp"
 
 namespace stride::models {
@@ -121,6 +122,15 @@ ModelInfo walker_info(std::string_view robot, std::string_view title) {
       hzd::walker_parameters(robot));
 }
 
+ModelInfo rabbit_farrell_info() {
+  using P = rabbit::FarrellWalkerParams;
+  return registered<P>("rabbit.farrell",
+                       "Farrell: RABBIT with massless feet and an ankle spring under time-scaling control on the "
+                       "seed motion (states: q1..q5, qd1..qd5, s, sdot)",
+                       schema_of<P>("rabbit.farrell").include(rabbit::farrell_walker_schema()),
+                       rabbit::make_farrell_walker_instance);
+}
+
 ModelInfo slip_passive_info() {
   constexpr std::string_view name = "slip.passive";
   using P = slip::PassiveSlipModelParams;
@@ -191,6 +201,7 @@ const std::vector<ModelInfo>& model_registry() {
                              rimless_wheel_info(),
                              walker_info("bauer", "Bauer2016 5-link biped (80 kg, 1.80 m)"),
                              walker_info("rabbit", "RABBIT 5-link biped"),
+                             rabbit_farrell_info(),
                              slip_passive_info(),
                              slip_vslip_info(),
                              slip_feet_info(),

@@ -86,6 +86,31 @@ const ParameterSchema<BauerStudyOptions>& bauer_study_schema() {
   return schema;
 }
 
+const ParameterSchema<FarrellStudyOptions>& farrell_study_schema() {
+  static const auto schema = [] {
+    const std::string owner = "farrell";
+    using O = FarrellStudyOptions;
+    const auto nlp =
+        ParameterSchema<analysis::NlpOptions>(owner)
+            .count("max_evaluations", &analysis::NlpOptions::max_evaluations, "",
+                   "SLSQP model evaluations per solve at most", 1, 1000000)
+            .real("ftol_rel", &analysis::NlpOptions::ftol_rel, "", "SLSQP relative change of C_w", 0.0, 1.0)
+            .real("xtol_rel", &analysis::NlpOptions::xtol_rel, "", "SLSQP relative change of the parameters",
+                  0.0, 1.0)
+            .real("constraint_tolerance", &analysis::NlpOptions::constraint_tolerance, "",
+                  "allowed violation of each constraint", 0.0, 1.0);
+    return ParameterSchema<O>(owner)
+        .real("speed", &O::speed, "m/s", "average speed of Tables II-III (Farrell: 1.25)", kPositive, 10.0)
+        .count("n_samples", &O::n_samples, "", "samples of s per step", 11, 100001)
+        .flag("case1_grid", &O::case1_grid, "Case 1 on K in {25, 50, 75} x q0 in {3.2, 3.3, 3.4}")
+        .flag("verify", &O::verify, "verify every gait on the full 12-state closed loop")
+        .real("standing_calibration", &O::standing_calibration, "J/s",
+              "no-spring standing cost that calibrates V_m/K_t (Table II: 563)", kPositive, kInfinity)
+        .include(&O::nlp, nlp);
+  }();
+  return schema;
+}
+
 const ParameterSchema<VisserOptions>& visser_study_schema() {
   static const auto schema = [] {
     const std::string owner = "visser";

@@ -7,6 +7,7 @@
 
 #include "stride/models/parameters.hpp"
 #include "stride/studies/bauer_study.hpp"
+#include "stride/studies/farrell_study.hpp"
 #include "stride/studies/hzd_study.hpp"
 #include "stride/studies/visser_study.hpp"
 
@@ -20,6 +21,10 @@ const models::ParameterSchema<HzdStudyOptions>& hzd_study_schema();
 /// constraint_tolerance, cross_starts, verify, max_speed_halvings, gain_omega, gain_periods, basin,
 /// basin_steps, edge_tolerance, threads.
 const models::ParameterSchema<BauerStudyOptions>& bauer_study_schema();
+
+/// [study] name = "farrell": speed, n_samples, case1_grid, verify, standing_calibration,
+/// max_evaluations, ftol_rel, xtol_rel, constraint_tolerance.
+const models::ParameterSchema<FarrellStudyOptions>& farrell_study_schema();
 
 /// [study] name = "visser": every scalar of VisserOptions.
 const models::ParameterSchema<VisserOptions>& visser_study_schema();
