@@ -137,14 +137,16 @@ TEST(RabbitWalker, ZetaAfterOneStepIsPhiOfEq25) {
           "K %g zeta0 %g: minRz %.2f max|Rx/Rz| %.3f fri [%.4f, %.4f] clearance %.4f T %.4f v %.4f Cw %.2f\n",
           k, zeta0, step.min_normal_force, step.max_friction_ratio, step.fri_min, step.fri_max,
           step.min_clearance, step.step_time, step.speed, step.cost_of_walking);
-      // The only violation this gait shows is friction at the fastest start (|R_x/R_z| up to 0.72 > 2/3
+      // The only violation this gait shows is friction at the end of the fastest step (|R_x/R_z| up to 0.72 > 2/3
       // for K = 50, 1.2 ζ*): reported, and consistent with the sampled ratio.
       for (const auto& v : step.violations) {
         EXPECT_EQ(v.name, "stance_friction");
         EXPECT_GT(step.max_friction_ratio, w.options().friction_coefficient);
         EXPECT_NEAR(v.value, step.max_friction_ratio, 1e-12);
       }
-      if (zeta0 <= cf.zeta_star) EXPECT_TRUE(step.violations.empty());
+      if (zeta0 <= cf.zeta_star) {
+        EXPECT_TRUE(step.violations.empty());
+      }
     }
   }
 }
