@@ -159,7 +159,7 @@ GaitProfile<S> evaluate_gait(const RabbitModel& model, const PolynomialReference
   g.swing_x.resize(n);
   g.tibia_angle.resize(n);
   g.power.resize(n);
-  typename GaitProfile<S>::Vector inv_rate(n), abs_power(n);
+  typename GaitProfile<S>::Vector inv_rate(n), abs_power(n), joint_powers(n), torque_squared(n);
   for (int i = 0; i < n; ++i) {
     const auto& t = terms[i];
     const S zeta = floor_at(g.zeta[i], options.zeta_floor);
@@ -184,10 +184,15 @@ GaitProfile<S> evaluate_gait(const RabbitModel& model, const PolynomialReference
     g.tibia_angle[i] = RabbitModel::tibia_angle<S>(t.q);
     g.power[i] = gen.head(4).dot(t.dq.head(4));
     abs_power[i] = abs(g.power[i]);
+    joint_powers[i] = abs(gen[0] * t.dq[0]);
+    for (int j = 1; j < 4; ++j) joint_powers[i] += abs(gen[j] * t.dq[j]);
+    torque_squared[i] = gen.head(4).squaredNorm() * inv_rate[i];
   }
   g.step_time = cumulative_integral<S>(inv_rate, h)[n - 1];
   g.speed = g.step_length / g.step_time;
   g.cost_of_walking = cumulative_integral<S>(abs_power, h)[n - 1] / g.step_length;
+  g.cost_joint_powers = cumulative_integral<S>(joint_powers, h)[n - 1] / g.step_length;
+  g.cost_torque_squared = cumulative_integral<S>(torque_squared, h)[n - 1] / g.step_length;
 
   // Double summaries.
   g.min_normal_force = std::numeric_limits<double>::infinity();

@@ -80,17 +80,22 @@ struct GaitProfile {
   Vector tibia_angle;    ///< q_a = q1 + q2 + q5 [rad]
   Vector power;          ///< Γᵀ dq^d_{1:4}/ds [J] (actuator power per unit ṡ)
 
-  S delta{};                    ///< δ, eq. (23) literally
-  S delta_alpha{};              ///< I(0)/(α I(1)), equal to δ when eq. (12) holds
-  S zeta_star{};                ///< ζ*(0), eq. (26) [J]
-  S s_dot_star{};               ///< ṡ*(0), eq. (27) [1/s] (0 if its radicand is ≤ 0)
-  S radicand{};                 ///< −2V(1)/(α² I(1)² − I(0)²) of eq. (27) [1/s²]
-  S potential_end{};            ///< V(1) [J]
-  S potential_max{};            ///< max_i V(s_i) [J]
-  S step_length{};              ///< x_P − x_A at s = 1 [m]
-  S step_time{};                ///< T = ∫ ds/ṡ [s]
-  S speed{};                    ///< (x_P − x_A)/T [m/s]
-  S cost_of_walking{};          ///< C_w, eq. (31) [J/m]
+  S delta{};            ///< δ, eq. (23) literally
+  S delta_alpha{};      ///< I(0)/(α I(1)), equal to δ when eq. (12) holds
+  S zeta_star{};        ///< ζ*(0), eq. (26) [J]
+  S s_dot_star{};       ///< ṡ*(0), eq. (27) [1/s] (0 if its radicand is ≤ 0)
+  S radicand{};         ///< −2V(1)/(α² I(1)² − I(0)²) of eq. (27) [1/s²]
+  S potential_end{};    ///< V(1) [J]
+  S potential_max{};    ///< max_i V(s_i) [J]
+  S step_length{};      ///< x_P − x_A at s = 1 [m]
+  S step_time{};        ///< T = ∫ ds/ṡ [s]
+  S speed{};            ///< (x_P − x_A)/T [m/s]
+  S cost_of_walking{};  ///< C_w, eq. (31) literally: (1/d) ∫ |Γᵀ q̇_{1:4}| dt [J/m]
+  /// Variants of eq. (31), for comparison (not the paper's formula): the sum of the absolute
+  /// joint powers (1/d) ∫ Σ_i |Γ_i q̇_i| dt [J/m] (no energy exchange between joints for free), and
+  /// the Joule-loss proxy (1/d) ∫ ΓᵀΓ dt [N² m² s/m] (Sec. V-B: "proportional to this loss").
+  S cost_joint_powers{};
+  S cost_torque_squared{};
   double standing_squared = 0;  ///< Γ_sᵀΓ_s at q^d(1) (eq. (32)) [N² m²]; 0 if not computed
   double min_normal_force = 0, max_friction_ratio = 0;  ///< min R_z [N], max |R_x/R_z|
   double min_fri = 0, max_fri = 0;                      ///< min/max l [m]
