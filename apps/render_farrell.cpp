@@ -2,6 +2,7 @@
 // III side by side with the paper, Case 1, the speeds of Sec. VI, the full-model verification, and
 // the figure's data (scripts/plot_farrell.py). No physics.
 #include <cmath>
+#include <complex>
 #include <sstream>
 
 #include "stride/studies/text.hpp"
@@ -38,7 +39,9 @@ std::string multiplier(const FarrellGait& g) {
   if (!g.verification) return "—";
   const auto& v = *g.verification;
   if (!v.converged) return "no orbit: " + v.reason;
-  return v.fd.zero_dynamics ? format_rounded(*v.fd.zero_dynamics, 7) : "not identified";
+  if (!v.fd.zero_dynamics) return "not identified";
+  const std::complex<double> z = *v.fd.zero_dynamics;
+  return format_rounded(z.real(), 7) + (z.imag() != 0 ? " + " + format_rounded(z.imag(), 3) + "i" : "");
 }
 
 nlohmann::json profile_json(const FarrellGait& g) {

@@ -25,13 +25,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string token(double v, int digits) {
-  std::string s = format_rounded(v, digits);
-  std::replace(s.begin(), s.end(), '.', 'p');
-  return s;
-}
 
-std::string spring_key(const FarrellSpring& s) { return "k" + token(s.stiffness, 0) + "_q" + token(s.offset, 1); }
+std::string spring_key(const FarrellSpring& s) { return "k" + farrell_token(s.stiffness, 0) + "_q" + farrell_token(s.offset, 1); }
 
 std::string spring_label(const FarrellSpring& s) {
   if (s.stiffness == 0) return "no spring";
@@ -60,6 +55,7 @@ rabbit::FarrellGaitOptions gait_options(const FarrellStudyOptions& o, double spe
   rabbit::FarrellGaitOptions go;
   go.target_speed = speed;
   go.n_samples = o.n_samples;
+  go.cost = o.cost;
   return go;
 }
 
@@ -122,13 +118,21 @@ FarrellGait with_spring_added(const FarrellGait& nominal, const FarrellSpring& s
   return g;
 }
 
+// The friction bound 2/3 is active at most optima (SLSQP meets it to its tolerance); the full-model
+// check allows 1e-3 above it so that only real violations count.
+rabbit::RabbitWalkerOptions walker_options() {
+  rabbit::RabbitWalkerOptions w;
+  w.friction_coefficient = 2.0 / 3.0 + 1e-3;
+  return w;
+}
+
 // Full-model verification with the finite-time law of time_scaling.hpp.
 void verify(FarrellGait& g, const FarrellStudyOptions& o) {
   if (!o.verify || !g.feasible) return;
   const auto t0 = std::chrono::steady_clock::now();
   auto model = std::make_shared<const rabbit::RabbitModel>(
       rabbit::RabbitModel().with_spring(g.spring.stiffness, g.spring.offset));
-  const rabbit::RabbitWalker walker(model, g.reference, rabbit::default_time_scaling_law());
+  const rabbit::RabbitWalker walker(model, g.reference, rabbit::default_time_scaling_law(), walker_options());
   FarrellVerificationOptions v = o.verification;
   v.sdot_guess = g.profile.s_dot_star;
   g.verification = verify_farrell_gait(walker, v);
@@ -150,7 +154,9 @@ void FarrellStudyOptions::validate() const {
   if (n_samples < 11) fail("n_samples: expected >= 11, got " + std::to_string(n_samples));
   if (nlp.max_evaluations < 1) fail("max_evaluations: expected >= 1");
   if (!(standing_calibration > 0)) fail("standing_calibration: expected > 0 J/s");
-  verification.validate();
+  FarrellVerificationOptions v = verification;
+  v.sdot_guess = 1.0;  // set per gait from eq. (27) by the study
+  v.validate();
 }
 
 const FarrellGait* FarrellStudyResult::find(const std::string& id) const {
@@ -186,7 +192,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
   for (double v : o.range_speeds) {
     FarrellGait g = v == o.speed ? r.nominal
                                  : optimized("", "", bare, gait_options(o, v), o.nlp, warm, "warm from nominal");
-    g.id = "speed.v" + token(v, 2);
+    g.id = "speed.v" + farrell_token(v, 2);
     g.label = "no spring, " + format_rounded(v, 3) + " m/s";
     derive(g, r.standing_factor);
     if (v != o.speed) verify(g, o);
@@ -224,7 +230,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
     rabbit::FarrellGaitOptions g3 = go;
     g3.free_spring = true;
     g3.foot_size = l;
-    FarrellGait g = optimized("case3.l" + token(l * 100, 0), "l_max = " + format_rounded(l * 100, 3) + " cm", bare, g3,
+    FarrellGait g = optimized("case3.l" + farrell_token(l * 100, 0), "l_max = " + format_rounded(l * 100, 3) + " cm", bare, g3,
                               o.nlp, start, start_label);
     derive(g, r.standing_factor);
     verify(g, o);

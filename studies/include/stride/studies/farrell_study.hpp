@@ -51,6 +51,9 @@ struct FarrellStudyOptions {
   analysis::NlpOptions nlp = default_nlp();
   bool verify = true;  ///< full-model verification of every gait
   FarrellVerificationOptions verification;
+  /// The objective: eq. (31) as printed (|total actuator power|), the sum of the absolute joint
+  /// powers, or ∫ΓᵀΓ (gait_problem.hpp). Only the first is the paper's formula.
+  models::rabbit::WalkingCost cost = models::rabbit::WalkingCost::kTotalPower;
   /// Table II's no-spring standing cost, the calibration of V_m/K_t [J/s].
   double standing_calibration = 563.0;
 
@@ -106,6 +109,10 @@ struct FarrellStudyResult {
 
 /// Runs the study. \throws std::invalid_argument for invalid options.
 FarrellStudyResult run_farrell_study(const FarrellStudyOptions& options);
+
+/// A number as a claim-id token with `decimals` decimals, trailing zeros dropped and '.' as 'p'
+/// (25 → "25", 3.3 → "3p3", 1.25 → "1p25").
+std::string farrell_token(double value, int decimals);
 
 /// The claims of a computed study (farrell_claims.cpp).
 std::vector<Claim> farrell_claims(const FarrellStudyResult& result, const FarrellStudyOptions& options);
