@@ -9,6 +9,7 @@ add_library(stride_studies
   src/slip_analysis.cpp
   src/hzd_study.cpp
   src/hzd_verification.cpp
+  src/farrell_verification.cpp
   src/bauer_study.cpp
   src/bauer_claims.cpp
   src/visser_vslip.cpp

@@ -14,7 +14,7 @@ void TimeScalingOptions::validate() const {
 }
 
 std::shared_ptr<const control::FeedbackLaw> default_time_scaling_law() {
-  return std::make_shared<const control::FiniteTimeLaw>(5, 0.05, 0.7);
+  return std::make_shared<const control::FiniteTimeLaw>(5, 0.015, 0.9);
 }
 
 TimeScalingController::TimeScalingController(std::shared_ptr<const RabbitModel> model,

@@ -14,10 +14,14 @@
 /// with this Γ; row 5 is the identity that defines s̈ (checked by the tests).
 ///
 /// The law ψ. Any `control::FeedbackLaw` of dimension 5. Farrell uses the finite-time law of
-/// Bhat & Bernstein (ref. [2]); `default_time_scaling_law()` is that law with ε = 0.05 s and
-/// α = 0.7 per joint: an error of 0.05 rad and 0.5 rad/s settles in ≈ 0.1 s (the tests measure
-/// it), well within a step of ≈ 0.5-0.7 s, while the law's gain (∝ 1/ε²) keeps the torques of
-/// the first instants moderate. `control::PdLaw` is the smooth alternative for variational
+/// Bhat & Bernstein (ref. [2]); `default_time_scaling_law()` is that law with ε = 0.015 s and
+/// α = 0.9 per joint: an error of 0.02 rad on every joint settles to |y|∞ < 1e-10 in ≈ 0.1 s
+/// (measured on the test gait: 0.10 s of a 0.68 s step), well within a step. The choice of α is
+/// a cost trade-off: the law is non-Lipschitz at y = 0 and the integrator resolves the
+/// residual chattering at its tolerance level; at rtol 1e-10 one step takes ≈ 1300 CVODE steps
+/// with α = 0.9 but ≈ 40000 with α = 0.7 (ε = 0.05), while α = 0.95 no longer holds |y| below
+/// 1e-10 against the integration error. Smaller ε settles faster with larger initial torques
+/// (the gain is ∝ 1/ε²). `control::PdLaw` is the smooth alternative for variational
 /// cross-checks (the finite-time law is not Lipschitz at y = ẏ = 0, see
 /// `FeedbackLaw::differentiable_at`).
 ///
@@ -76,7 +80,7 @@ struct TimeScalingEvaluation {
   [[nodiscard]] bool ok() const { return status == TimeScalingStatus::kOk; }
 };
 
-/// Finite-time law of Bhat & Bernstein (Farrell ref. [2]) with ε = 0.05 s, α = 0.7 on all five
+/// Finite-time law of Bhat & Bernstein (Farrell ref. [2]) with ε = 0.015 s, α = 0.9 on all five
 /// joints (file comment).
 std::shared_ptr<const control::FeedbackLaw> default_time_scaling_law();
 
