@@ -191,7 +191,11 @@ void RabbitWalker::build_system() {
   impact.gradient = [self](double, hybrid::VecRef x, hybrid::VecOut g) {
     g = self->swing_height_gradient(x);
   };
-  impact.reset = [self](double, hybrid::VecRef x) { return hybrid::Vector(self->reset(x)); };
+  // No argument checks inside the run: a non-finite x⁻ gives a non-finite x⁺, which the simulator
+  // reports as StopReason::kNonFinite instead of an exception.
+  impact.reset = [self](double, hybrid::VecRef x) {
+    return hybrid::Vector(self->reset_impl<double>(Eigen::VectorXd(x)));
+  };
   impact.reset_jacobian = [self](double, hybrid::VecRef x, hybrid::MatOut jac) {
     Eigen::MatrixXd j;
     (void)self->reset(x, &j);

@@ -137,8 +137,8 @@ TEST(RabbitWalker, ZetaAfterOneStepIsPhiOfEq25) {
           "K %g zeta0 %g: minRz %.2f max|Rx/Rz| %.3f fri [%.4f, %.4f] clearance %.4f T %.4f v %.4f Cw %.2f\n",
           k, zeta0, step.min_normal_force, step.max_friction_ratio, step.fri_min, step.fri_max,
           step.min_clearance, step.step_time, step.speed, step.cost_of_walking);
-      // The only violation this gait shows is friction at the end of the fastest step (|R_x/R_z| up to 0.72 > 2/3
-      // for K = 50, 1.2 ζ*): reported, and consistent with the sampled ratio.
+      // The only violation this gait shows is friction at the end of the fastest step (|R_x/R_z| up to 0.72 >
+      // 2/3 for K = 50, 1.2 ζ*): reported, and consistent with the sampled ratio.
       for (const auto& v : step.violations) {
         EXPECT_EQ(v.name, "stance_friction");
         EXPECT_GT(step.max_friction_ratio, w.options().friction_coefficient);
@@ -165,10 +165,12 @@ TEST(RabbitWalker, SpringWorkAndEnergyBalanceOverAStep) {
   ASSERT_TRUE(step.completed);
   const Eigen::VectorXd qa = step.samples.front().q, qb = step.samples.back().q;
   const double pk_drop = model->spring_energy(qa) - model->spring_energy(qb);
-  EXPECT_NEAR(step.spring_work, pk_drop, 1e-4 * std::max(1.0, std::abs(pk_drop)));
+  // Trapezoid on 4001 samples: 3.5e-6 J off for the spring (0.714 J), 1.4e-4 J for the actuators
+  // (1.84 J, most of it in the first 0.1 s, where the finite-time law acts).
+  EXPECT_NEAR(step.spring_work, pk_drop, 1e-5 * std::max(1.0, std::abs(pk_drop)));
   // d/dt (kinetic + gravity + spring energy) = Γᵀ q̇_{1:4}: the torques (17) are the ones the flow applies.
   const double de = step.samples.back().energy - step.samples.front().energy;
-  EXPECT_NEAR(step.actuator_work, de, 2e-3 * (1 + std::abs(de)));
+  EXPECT_NEAR(step.actuator_work, de, 3e-4 * (1 + std::abs(de)));
   EXPECT_GT(step.cost_of_walking, 0.0);
 }
 
