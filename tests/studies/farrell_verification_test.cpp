@@ -44,40 +44,46 @@ void print(const char* name, const FarrellVerification& r, const test_support::T
 }
 
 TEST(FarrellVerification, FiniteTimeLawFixedPointAndZeroDynamicsMultiplier) {
-  const auto model = spring_model(0.0);
-  const test_support::TestGaitSpec g;
-  const ReferenceMotion ref = test_support::make_reference(*model, g);
-  const auto cf = test_support::closed_form(*model, ref, g.alpha);
-  const RabbitWalker w(model, ref, default_time_scaling_law());
-  FarrellVerificationOptions o;
-  o.sdot_guess = 1.05 * cf.sdot_star;  // off the fixed point
-  const FarrellVerification r = stride::studies::verify_farrell_gait(w, o);
-  ASSERT_TRUE(r.converged) << r.reason;
-  print("finite-time K=0", r, cf);
-  // ζ*(0), eq. (26): the closed form's trapezoid (n = 20000) error is far below 1e-6.
-  EXPECT_NEAR(r.zeta0, cf.zeta_star, 1e-6 * cf.zeta_star);
-  EXPECT_NEAR(r.sdot0, cf.sdot_star, 1e-6 * cf.sdot_star);  // eq. (27)
-  EXPECT_LT(r.max_output_error, 1e-9);
-  ASSERT_TRUE(r.fd.zero_dynamics.has_value());
-  // eq. (28); the central differences at rtol 1e-10 carry ≈ 7e-7 of error here.
-  EXPECT_NEAR(r.fd.zero_dynamics->real(), cf.delta * cf.delta, 1e-6);
-  EXPECT_NEAR(r.fd.zero_dynamics->imag(), 0.0, 1e-12);
-  ASSERT_EQ(r.fd.transverse.size(), 8u);
-  ASSERT_EQ(r.fd.structural.size(), 2u);
-  for (const auto& l : r.fd.transverse)
-    EXPECT_LT(std::abs(l), 1e-4);  // finite-time: exactly 0 up to FD noise
-  for (const auto& l : r.fd.structural) EXPECT_LT(std::abs(l), 1e-4);
-  EXPECT_EQ(r.reset_kernel_dimension, 2);
-  EXPECT_TRUE(r.reset_kernel_is_phase);
-  EXPECT_EQ(r.variational_status, VariationalStatus::kNotApplicable);
-  EXPECT_FALSE(r.variational_reason.empty());
-  EXPECT_FALSE(r.variational.has_value());
-  ASSERT_TRUE(r.convergence_time.has_value());
-  EXPECT_LT(*r.convergence_time, r.step_time);
-  EXPECT_NEAR(r.step_length, cf.step_length, 1e-9);
-  EXPECT_NEAR(r.step_time, cf.step_time, 1e-5 * cf.step_time);  // ∫ ds/ṡ, trapezoid
-  EXPECT_TRUE(r.violations.empty());
-  EXPECT_GT(r.min_normal_force, 0.0);
+  for (double k : {0.0, 50.0}) {
+    const auto model = spring_model(k, 3.3);
+    const test_support::TestGaitSpec g;
+    const ReferenceMotion ref = test_support::make_reference(*model, g);
+    const auto cf = test_support::closed_form(*model, ref, g.alpha);
+    const RabbitWalker w(model, ref, default_time_scaling_law());
+    FarrellVerificationOptions o;
+    o.sdot_guess = 1.05 * cf.sdot_star;  // off the fixed point
+    const FarrellVerification r = stride::studies::verify_farrell_gait(w, o);
+    ASSERT_TRUE(r.converged) << r.reason;
+    print(k == 0.0 ? "finite-time K=0" : "finite-time K=50", r, cf);
+    std::printf("  ZD transversality %.2e, |y(x-)| %.2e, zeta0 rel. error %.2e, ZD error %.2e\n",
+                r.fd.zero_dynamics_transversality, r.max_output_error, std::abs(r.zeta0 / cf.zeta_star - 1),
+                r.fd.zero_dynamics ? std::abs(r.fd.zero_dynamics->real() - cf.delta * cf.delta) : NAN);
+    // ζ*(0), eq. (26): the closed form's trapezoid (n = 20000) error is far below 1e-6.
+    EXPECT_NEAR(r.zeta0, cf.zeta_star, 1e-6 * cf.zeta_star);
+    EXPECT_NEAR(r.sdot0, cf.sdot_star, 1e-6 * cf.sdot_star);  // eq. (27)
+    EXPECT_LT(r.max_output_error, 1e-9);
+    ASSERT_TRUE(r.fd.zero_dynamics.has_value());
+    EXPECT_LT(r.fd.zero_dynamics_transversality, 1e-5);  // its eigenvector lies in y = ẏ = 0 (2e-7 here)
+    // eq. (28); the central differences at rtol 1e-10 carry ≈ 7e-7 of error here.
+    EXPECT_NEAR(r.fd.zero_dynamics->real(), cf.delta * cf.delta, 1e-6);
+    EXPECT_NEAR(r.fd.zero_dynamics->imag(), 0.0, 1e-12);
+    ASSERT_EQ(r.fd.transverse.size(), 8u);
+    ASSERT_EQ(r.fd.structural.size(), 2u);
+    for (const auto& l : r.fd.transverse)
+      EXPECT_LT(std::abs(l), 1e-4);  // finite-time: exactly 0 up to FD noise
+    for (const auto& l : r.fd.structural) EXPECT_LT(std::abs(l), 1e-4);
+    EXPECT_EQ(r.reset_kernel_dimension, 2);
+    EXPECT_TRUE(r.reset_kernel_is_phase);
+    EXPECT_EQ(r.variational_status, VariationalStatus::kNotApplicable);
+    EXPECT_FALSE(r.variational_reason.empty());
+    EXPECT_FALSE(r.variational.has_value());
+    ASSERT_TRUE(r.convergence_time.has_value());
+    EXPECT_LT(*r.convergence_time, r.step_time);
+    EXPECT_NEAR(r.step_length, cf.step_length, 1e-9);
+    EXPECT_NEAR(r.step_time, cf.step_time, 1e-5 * cf.step_time);  // ∫ ds/ṡ, trapezoid
+    EXPECT_TRUE(r.violations.empty());
+    EXPECT_GT(r.min_normal_force, 0.0);
+  }
 }
 
 TEST(FarrellVerification, PdLawFiniteDifferencesAgreeWithVariational) {
