@@ -85,6 +85,9 @@ TEST(RabbitWalker, ImpactOnTheReferenceFollowsEq12) {
     const Eigen::VectorXd xp = w.reset(xm);
     const Eigen::VectorXd expected = w.state_on_reference(sd / alpha);
     for (int i = 0; i < 12; ++i) EXPECT_NEAR(xp[i], expected[i], 1e-11 * (1 + std::abs(expected[i]))) << i;
+    // δ of eq. (23) equals I(0)/(α I(1)) when eq. (12) holds (both from the test's closed form).
+    const auto cf = test_support::closed_form(*model, w.reference(), alpha, 2000);
+    EXPECT_NEAR(cf.delta, cf.delta_ratio, 1e-10);
     const RabbitImpactCheck c = w.impact_check(xm);
     EXPECT_TRUE(c.violations.empty()) << c.violations.front().name;
     EXPECT_GT(c.impact.liftoff_velocity, 0.0);
