@@ -55,7 +55,7 @@ rabbit::FarrellGaitOptions gait_options(const FarrellStudyOptions& o, double spe
   rabbit::FarrellGaitOptions go;
   go.target_speed = speed;
   go.n_samples = o.n_samples;
-  go.cost = o.cost;
+  go.cost = static_cast<rabbit::WalkingCost>(o.objective);
   return go;
 }
 
@@ -153,6 +153,7 @@ void FarrellStudyOptions::validate() const {
     if (!(l > 0) || !(l < 1)) fail("foot_sizes: expected 0 < l_max < 1 m, got " + std::to_string(l));
   if (n_samples < 11) fail("n_samples: expected >= 11, got " + std::to_string(n_samples));
   if (nlp.max_evaluations < 1) fail("max_evaluations: expected >= 1");
+  if (objective < 0 || objective > 2) fail("objective: expected 0, 1 or 2, got " + std::to_string(objective));
   if (!(standing_calibration > 0)) fail("standing_calibration: expected > 0 J/s");
   FarrellVerificationOptions v = verification;
   v.sdot_guess = 1.0;  // set per gait from eq. (27) by the study

@@ -102,6 +102,8 @@ const ParameterSchema<FarrellStudyOptions>& farrell_study_schema() {
     return ParameterSchema<O>(owner)
         .real("speed", &O::speed, "m/s", "average speed of Tables II-III (Farrell: 1.25)", kPositive, 10.0)
         .count("n_samples", &O::n_samples, "", "samples of s per step", 11, 100001)
+        .count("objective", &O::objective, "",
+               "0: C_w of eq. (31) as printed; 1: sum of |joint powers|; 2: integral of torque squared", 0, 2)
         .flag("case1_grid", &O::case1_grid, "Case 1 on K in {25, 50, 75} x q0 in {3.2, 3.3, 3.4}")
         .flag("verify", &O::verify, "verify every gait on the full 12-state closed loop")
         .real("standing_calibration", &O::standing_calibration, "J/s",

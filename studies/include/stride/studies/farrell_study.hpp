@@ -51,9 +51,9 @@ struct FarrellStudyOptions {
   analysis::NlpOptions nlp = default_nlp();
   bool verify = true;  ///< full-model verification of every gait
   FarrellVerificationOptions verification;
-  /// The objective: eq. (31) as printed (|total actuator power|), the sum of the absolute joint
-  /// powers, or ∫ΓᵀΓ (gait_problem.hpp). Only the first is the paper's formula.
-  models::rabbit::WalkingCost cost = models::rabbit::WalkingCost::kTotalPower;
+  /// The objective: 0 = eq. (31) as printed (|total actuator power|, the paper's formula),
+  /// 1 = the sum of the absolute joint powers, 2 = ∫ΓᵀΓ (gait_problem.hpp, WalkingCost).
+  int objective = 0;
   /// Table II's no-spring standing cost, the calibration of V_m/K_t [J/s].
   double standing_calibration = 563.0;
 
