@@ -194,6 +194,16 @@ GaitProfile<S> evaluate_gait(const RabbitModel& model, const PolynomialReference
   g.cost_joint_powers = cumulative_integral<S>(joint_powers, h)[n - 1] / g.step_length;
   g.cost_torque_squared = cumulative_integral<S>(torque_squared, h)[n - 1] / g.step_length;
 
+  // Energy bookkeeping over the step (see the field comments).
+  {
+    const auto& t0 = terms.front();
+    const S ke0 = t0.dq.dot(t0.mass * t0.dq) * 0.5 * g.s_dot[0] * g.s_dot[0];
+    const S ke1 = end.dq.dot(end.mass * end.dq) * 0.5 * g.s_dot[n - 1] * g.s_dot[n - 1];
+    g.impact_loss = ke1 - ke0;
+    const S e0 = RabbitModel::tibia_angle<S>(t0.q) - offset, e1 = RabbitModel::tibia_angle<S>(end.q) - offset;
+    g.spring_energy_jump = (e0 * e0 - e1 * e1) * stiffness * 0.5;
+  }
+
   // Double summaries.
   g.min_normal_force = std::numeric_limits<double>::infinity();
   g.max_friction_ratio = 0.0;

@@ -101,6 +101,9 @@ TEST(RabbitZeroDynamics, WorkEnergyBalanceOverTheStep) {
              model.spring_energy<double>(q);
     };
     change = energy(n - 1) - energy(0);
+    // Periodic step: gravity potential equal at both ends, so Δ = impact loss − spring jump.
+    EXPECT_NEAR(change, g.impact_loss - g.spring_energy_jump, 1e-10 * std::abs(g.impact_loss));
+    EXPECT_GT(g.impact_loss, 0.0);
     gap[pass] = cumulative_integral<double>(g.power, h)[n - 1] - change;
     if (pass == 1) {
       Eigen::VectorXd spring_power(n);

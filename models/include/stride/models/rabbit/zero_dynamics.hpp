@@ -96,6 +96,15 @@ struct GaitProfile {
   /// the Joule-loss proxy (1/d) ∫ ΓᵀΓ dt [N² m² s/m] (Sec. V-B: "proportional to this loss").
   S cost_joint_powers{};
   S cost_torque_squared{};
+  /// Energy bookkeeping of one periodic step: the net actuator work ∫ Γᵀ q̇ dt equals
+  /// impact_loss − spring_energy_jump (the gravity potential is periodic). impact_loss =
+  /// KE(1) − KE(0) = KE⁻ − KE⁺ ≥ 0 [J] (KE = ½ ṡ² q'ᵀ D q'). spring_energy_jump =
+  /// P_k(q^d(0)) − P_k(q^d(1)) [J]: with massless feet that stay flat (Sec. II-A) the new stance
+  /// spring is loaded at touchdown and the old one released at lift-off without any work, so the
+  /// model gains this energy for free at every impact (an artefact of the paper's model that a
+  /// free spring (Case 3) can exploit; reported, not constrained).
+  S impact_loss{};
+  S spring_energy_jump{};
   double standing_squared = 0;  ///< Γ_sᵀΓ_s at q^d(1) (eq. (32)) [N² m²]; 0 if not computed
   double min_normal_force = 0, max_friction_ratio = 0;  ///< min R_z [N], max |R_x/R_z|
   double min_fri = 0, max_fri = 0;                      ///< min/max l [m]
