@@ -138,6 +138,31 @@ TEST(RabbitZeroDynamics, PhaseAccelerationIsTheDerivativeOfThePhaseRate) {
   }
 }
 
+// The profile's affine-in-ṡ² assembly against the model's own eqs. (1), (8), (15) at the sample's
+// full state (q, q̇ = q' ṡ, q̈ = q' s̈ + q'' ṡ²).
+TEST(RabbitZeroDynamics, ProfileMatchesTheModelAtSamples) {
+  const RabbitModel model = spring_model();
+  const Eigen::VectorXd p = seed_parameters(model, 1.25);
+  const ReferenceMotion ref = reference_from_parameters<double>(model, p);
+  const GaitProfile<double> g = evaluate_gait<double>(model, ref, p[gi::kAlpha]);
+  for (int i : {0, 33, 100}) {
+    const double s = g.s[i], sd = g.s_dot[i], sdd = g.s_ddot[i];
+    const Eigen::VectorXd q = ref.position(s);
+    const Eigen::VectorXd qd = ref.derivative(s) * sd;
+    const Eigen::VectorXd qdd = ref.derivative(s) * sdd + ref.second_derivative(s) * (sd * sd);
+    EXPECT_NEAR(model.momentum_row<double>(q).dot(qdd) + model.unactuated_bias<double>(q, qd), 0.0,
+                1e-9);  // (15)-(16)
+    const Eigen::VectorXd gen =
+        model.mass_matrix<double>(q) * qdd + model.bias<double>(q, qd) + model.spring_force<double>(q);
+    EXPECT_NEAR((gen.head(4) - g.torque.col(i)).norm(), 0.0, 1e-9);  // (17)
+    EXPECT_NEAR(gen[4], 0.0, 1e-9);
+    const Eigen::Vector2d r = model.ground_reaction<double>(q, qd, qdd);  // (8)
+    EXPECT_NEAR((r - g.reaction.col(i)).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(g.fri[i], model.foot_rotation_indicator<double>(q, r.y()), 1e-12);  // (6)
+    EXPECT_NEAR(g.power[i], g.torque.col(i).dot(ref.derivative(s).head(4)), 1e-12);
+  }
+}
+
 // A reference run backwards (q(1 − s)) has I(s) < 0: no forward gait, a status and finite values.
 TEST(RabbitZeroDynamics, BackwardReferenceReportsTheMomentumSign) {
   const RabbitModel model;
