@@ -101,6 +101,9 @@ TEST(RabbitZeroDynamics, WorkEnergyBalanceOverTheStep) {
              model.spring_energy<double>(q);
     };
     change = energy(n - 1) - energy(0);
+    // Periodic step: gravity potential equal at both ends, so Δ = impact loss − spring jump.
+    EXPECT_NEAR(change, g.impact_loss - g.spring_energy_jump, 1e-10 * std::abs(g.impact_loss));
+    EXPECT_GT(g.impact_loss, 0.0);
     gap[pass] = cumulative_integral<double>(g.power, h)[n - 1] - change;
     if (pass == 1) {
       Eigen::VectorXd spring_power(n);
@@ -132,6 +135,31 @@ TEST(RabbitZeroDynamics, PhaseAccelerationIsTheDerivativeOfThePhaseRate) {
     const double s = g.s[i], hs = 1e-4;
     const double drate = (rate(s + hs) - rate(s - hs)) / (2 * hs);
     EXPECT_NEAR(g.s_ddot[i], g.s_dot[i] * drate, 1e-6 * std::abs(g.s_ddot[i]) + 1e-6) << "s = " << s;
+  }
+}
+
+// The profile's affine-in-ṡ² assembly against the model's own eqs. (1), (8), (15) at the sample's
+// full state (q, q̇ = q' ṡ, q̈ = q' s̈ + q'' ṡ²).
+TEST(RabbitZeroDynamics, ProfileMatchesTheModelAtSamples) {
+  const RabbitModel model = spring_model();
+  const Eigen::VectorXd p = seed_parameters(model, 1.25);
+  const ReferenceMotion ref = reference_from_parameters<double>(model, p);
+  const GaitProfile<double> g = evaluate_gait<double>(model, ref, p[gi::kAlpha]);
+  for (int i : {0, 33, 100}) {
+    const double s = g.s[i], sd = g.s_dot[i], sdd = g.s_ddot[i];
+    const Eigen::VectorXd q = ref.position(s);
+    const Eigen::VectorXd qd = ref.derivative(s) * sd;
+    const Eigen::VectorXd qdd = ref.derivative(s) * sdd + ref.second_derivative(s) * (sd * sd);
+    EXPECT_NEAR(model.momentum_row<double>(q).dot(qdd) + model.unactuated_bias<double>(q, qd), 0.0,
+                1e-9);  // (15)-(16)
+    const Eigen::VectorXd gen =
+        model.mass_matrix<double>(q) * qdd + model.bias<double>(q, qd) + model.spring_force<double>(q);
+    EXPECT_NEAR((gen.head(4) - g.torque.col(i)).norm(), 0.0, 1e-9);  // (17)
+    EXPECT_NEAR(gen[4], 0.0, 1e-9);
+    const Eigen::Vector2d r = model.ground_reaction<double>(q, qd, qdd);  // (8)
+    EXPECT_NEAR((r - g.reaction.col(i)).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(g.fri[i], model.foot_rotation_indicator<double>(q, r.y()), 1e-12);  // (6)
+    EXPECT_NEAR(g.power[i], g.torque.col(i).dot(ref.derivative(s).head(4)), 1e-12);
   }
 }
 
