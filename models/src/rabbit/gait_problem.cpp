@@ -252,4 +252,34 @@ FarrellGaitResult optimize_farrell_gait(const RabbitModel& model, const FarrellG
   return r;
 }
 
+FarrellMultistartResult optimize_farrell_gait_multistart(const RabbitModel& model,
+                                                         const FarrellGaitOptions& options,
+                                                         const analysis::NlpOptions& nlp_options,
+                                                         const std::vector<Eigen::VectorXd>& starts,
+                                                         double feasibility_tolerance) {
+  if (starts.empty())
+    throw std::invalid_argument("optimize_farrell_gait_multistart: expected >= 1 start, got 0");
+  FarrellMultistartResult m;
+  bool best_feasible = false;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    FarrellGaitResult r = optimize_farrell_gait(model, options, nlp_options, starts[k]);
+    m.costs.push_back(r.values.cost);
+    m.violations.push_back(r.values.max_violation);
+    m.statuses.push_back(r.nlp.status);
+    m.evaluations += r.nlp.evaluations;
+    m.wall_seconds += r.wall_seconds;
+    const bool feasible =
+        r.nlp.usable() && r.values.max_violation <= feasibility_tolerance && r.values.profile.exists();
+    const bool better = m.best_index < 0 ||
+                        (feasible && (!best_feasible || r.values.cost < m.best.values.cost)) ||
+                        (!feasible && !best_feasible && r.values.max_violation < m.best.values.max_violation);
+    if (better) {
+      m.best = std::move(r);
+      m.best_index = static_cast<int>(k);
+      best_feasible = feasible;
+    }
+  }
+  return m;
+}
+
 }  // namespace stride::models::rabbit

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 namespace {
 
@@ -113,6 +114,28 @@ TEST(RabbitGaitDesign, RejectsShortParameterVectors) {
   const RabbitModel model;
   EXPECT_THROW(reference_from_parameters<double>(model, Eigen::VectorXd::Zero(14)), std::invalid_argument);
   EXPECT_THROW(seed_parameters(model, -1.0), std::invalid_argument);
+  GaitSeedSpec bad;
+  bad.hip_height = 0.78;  // + mid_rise 0.04 ≥ 0.8 m: the mid-step stance leg cannot reach
+  EXPECT_THROW(seed_parameters(model, bad), std::invalid_argument);
+}
+
+// The seeds are what their spec says: impact at (step, step/2, z_hf, torso), the mid-step swing
+// ankle under the hip at the clearance, and eq. (12) (with the fitted α) by construction.
+TEST(RabbitGaitDesign, SeedFamilyFollowsItsSpecs) {
+  const RabbitModel model;
+  const std::vector<Eigen::VectorXd> seeds = seed_family(model);
+  ASSERT_EQ(seeds.size(), 12u);
+  for (const Eigen::VectorXd& p : seeds) {
+    EXPECT_NEAR(p[gi::kHipX], 0.5 * p[gi::kStepLength], 1e-15);
+    const ReferenceMotion ref = reference_from_parameters<double>(model, p);
+    const Eigen::VectorXd mid = ref.position(0.5);
+    EXPECT_NEAR(model.hip<double>(mid).x(), 0.0, 1e-13);
+    EXPECT_NEAR(model.hip<double>(mid).y(), p[gi::kHipZ] + 0.04, 1e-13);
+    EXPECT_NEAR(model.swing_ankle<double>(mid).x(), 0.0, 1e-13);
+    EXPECT_NEAR(model.swing_ankle<double>(mid).y(), 0.06, 1e-13);
+    EXPECT_GE(p[gi::kAlpha], 0.5);
+    EXPECT_LE(p[gi::kAlpha], 2.0);
+  }
 }
 
 }  // namespace

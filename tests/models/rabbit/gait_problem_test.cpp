@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace {
 
@@ -89,6 +90,30 @@ TEST(RabbitGaitProblem, OptimizationFromTheSeedConverges) {
   EXPECT_LE(r.parameters[gi::kHipZ], 0.78 + 1e-12);
   EXPECT_LT(r.values.cost, start.cost);
   EXPECT_NEAR(r.values.cost, g.cost_of_walking, 0.0);
+}
+
+// The multi-start picks the cheapest feasible run (coarse grid, two seeds).
+TEST(RabbitGaitProblem, MultistartPicksTheCheapestFeasibleRun) {
+  const RabbitModel model;
+  FarrellGaitOptions o;
+  o.n_samples = 41;
+  stride::analysis::NlpOptions no;
+  no.ftol_rel = 1e-8;
+  no.xtol_rel = 1e-8;
+  const std::vector<Eigen::VectorXd> family = seed_family(model);
+  const std::vector<Eigen::VectorXd> starts = {family[2], family[6]};
+  const FarrellMultistartResult m = optimize_farrell_gait_multistart(model, o, no, starts);
+  ASSERT_EQ(m.costs.size(), 2u);
+  ASSERT_GE(m.best_index, 0);
+  EXPECT_LT(m.best.values.max_violation, 1e-6);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const bool usable = m.statuses[k] == stride::analysis::NlpStatus::kConverged ||
+                        m.statuses[k] == stride::analysis::NlpStatus::kRoundoffLimited;
+    if (usable && m.violations[k] <= 1e-6) {
+      EXPECT_LE(m.best.values.cost, m.costs[k]);
+    }
+  }
+  EXPECT_THROW(optimize_farrell_gait_multistart(model, o, no, {}), std::invalid_argument);
 }
 
 TEST(RabbitGaitProblem, OptionsAndLayout) {

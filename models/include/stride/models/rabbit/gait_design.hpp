@@ -16,6 +16,7 @@
 #include <string>
 #include <unsupported/Eigen/AutoDiff>
 #include <utility>
+#include <vector>
 
 #include "stride/hybrid/autodiff.hpp"
 #include "stride/models/rabbit/rabbit_model.hpp"
@@ -139,10 +140,35 @@ PolynomialReference<S> reference_from_parameters(const RabbitModel& model, const
 Vec5 configuration_from_points(const RabbitModel& model, double x_h, double z_h, double x_s, double z_s,
                                double q5);
 
-/// A hand-built walking posture for `speed` [m/s] (the 15 parameters; see gait_design.cpp for the
-/// reasoning behind every number): an EXISTING gait (I(s) > 0, ζ*(0) > max V) of RABBIT without
-/// spring, a start for the optimizer (its speed is near, not at, `speed`).
+/// A hand-built walking posture (see seed_parameters(const RabbitModel&, const GaitSeedSpec&)).
+struct GaitSeedSpec {
+  double step = 0.5;            ///< x_P − x_A [m]
+  double hip_height = 0.72;     ///< z_hf [m]; the hip is midway between the ankles at impact
+  double torso = 0.1;           ///< q_5f = q5 at mid-step [rad]
+  double mid_rise = 0.04;       ///< the hip at mid-step is this much higher than at impact [m]
+  double mid_clearance = 0.06;  ///< swing ankle height under the hip at mid-step [m]
+  /// \throws std::invalid_argument if a leg cannot reach (hip_height + mid_rise ≥ 0.8 m, or
+  ///   sqrt((step/2)² + hip_height²) > 0.8 m) or a value is non-positive (torso: any finite).
+  void validate() const;
+};
+
+/// The seed of `spec`: impact configuration q_f = final_configuration(step, step/2, hip_height,
+/// torso); mid-step q_int with the hip over the stance ankle at hip_height + mid_rise and the
+/// swing ankle under it at mid_clearance (configuration_from_points); dq_f/ds the end slope of the
+/// quadratic through q_i, q_int, q_f (q_i − 4 q_int + 3 q_f); α the least-squares fit of
+/// α E Δ(q_f) dq_f/ds to that quadratic's start slope (−3 q_i + 4 q_int − q_f), clamped to
+/// [0.5, 2], so that eq. (12) bends the start of the step as little as possible.
+Eigen::VectorXd seed_parameters(const RabbitModel& model, const GaitSeedSpec& spec);
+
+/// The default seed for `speed` [m/s]: GaitSeedSpec with step = clamp(0.3 + 0.16 v, 0.25, 0.6) m
+/// (about human step lengths for a 0.8 m leg; 0.5 m at 1.25 m/s), z_hf = 0.72 m, a 0.1 rad torso
+/// lean (inside 0-15°, Sec. V-B). An EXISTING gait (I(s) > 0, ζ*(0) > max V) of RABBIT without
+/// spring, a start for the optimizer (its speed is near, not at, `speed`: 0.66 m/s for 1.25).
 /// \throws std::invalid_argument on a non-positive or non-finite speed.
 Eigen::VectorXd seed_parameters(const RabbitModel& model, double speed = 1.25);
+
+/// A small family of seeds around the default for multi-start optimization: step ∈ {0.4, 0.5,
+/// 0.6} m × z_hf ∈ {0.65, 0.72} m × torso ∈ {0.05, 0.2} rad (12 seeds; not all need to exist).
+std::vector<Eigen::VectorXd> seed_family(const RabbitModel& model);
 
 }  // namespace stride::models::rabbit

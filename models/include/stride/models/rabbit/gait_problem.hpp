@@ -146,4 +146,26 @@ FarrellGaitResult optimize_farrell_gait(const RabbitModel& model, const FarrellG
                                         const analysis::NlpOptions& nlp_options,
                                         const Eigen::VectorXd& start);
 
+/// Result of `optimize_farrell_gait_multistart`.
+struct FarrellMultistartResult {
+  FarrellGaitResult best;                     ///< the chosen run
+  int best_index = -1;                        ///< its start
+  std::vector<double> costs;                  ///< final cost of each start (FarrellGaitValues::cost)
+  std::vector<double> violations;             ///< final max violation of each start
+  std::vector<analysis::NlpStatus> statuses;  ///< solver outcome of each start
+  int evaluations = 0;                        ///< model evaluations over all starts
+  double wall_seconds = 0;                    ///< over all starts [s]
+};
+
+/// optimize_farrell_gait from every start; the best is the lowest cost among the runs that are
+/// `usable()` with max_violation ≤ feasibility_tolerance and an existing gait, otherwise the
+/// run with the smallest violation (SLSQP is local and the problem is not convex, e.g. the
+/// |Γᵀ q̇| of eq. (31) is not smooth). \throws std::invalid_argument on no starts (or as
+/// optimize_farrell_gait).
+FarrellMultistartResult optimize_farrell_gait_multistart(const RabbitModel& model,
+                                                         const FarrellGaitOptions& options,
+                                                         const analysis::NlpOptions& nlp_options,
+                                                         const std::vector<Eigen::VectorXd>& starts,
+                                                         double feasibility_tolerance = 1e-6);
+
 }  // namespace stride::models::rabbit
