@@ -74,7 +74,8 @@ Eigen::VectorXd seed_parameters(const RabbitModel& model, double speed) {
   // End of the step (impact): hip midway between the ankles, 0.72 m high (legs 0.8 m long, so
   // both knees are flexed: the hip-ankle distance is sqrt(0.25² + 0.72²) ≈ 0.76 m at 1.25 m/s),
   // torso leaning forward by 0.1 rad. Mid-step: hip over the stance ankle 0.76 m high, the swing
-  // ankle passing under it 6 cm above the ground (the swing knee flexes by ≈ 0.6 rad).
+  // ankle passing under it 6 cm above the ground (q_int = (2.72, 0.64, 2.54, 1.01, 0.1):
+  // stance knee 0.64 rad, swing knee 1.01 rad).
   GaitSeedSpec spec;
   spec.step = std::clamp(0.3 + 0.16 * speed, 0.25, 0.6);
   return seed_parameters(model, spec);

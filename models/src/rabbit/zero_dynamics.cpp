@@ -14,7 +14,7 @@ void GaitOptions::validate() const {
   if (n_samples < 5)
     throw std::invalid_argument("GaitOptions: n_samples: expected >= 5, got " + std::to_string(n_samples));
   if (!(std::isfinite(zeta_floor) && zeta_floor > 0.0))
-    throw std::invalid_argument("GaitOptions: zeta_floor: expected a finite value > 0 J, got " +
+    throw std::invalid_argument("GaitOptions: zeta_floor: expected a finite value > 0 kg^2 m^4/s^2, got " +
                                 std::to_string(zeta_floor));
   if (!(std::isfinite(inertia_floor) && inertia_floor > 0.0))
     throw std::invalid_argument("GaitOptions: inertia_floor: expected a finite value > 0 kg m^2, got " +
@@ -244,7 +244,8 @@ GaitProfile<S> evaluate_gait(const RabbitModel& model, const PolynomialReference
   } else if (!g.above_max_potential) {
     g.status = GaitStatus::kStalls;
     g.message = "zeta*(0) = " + std::to_string(value_of(g.zeta_star)) +
-                " J expected > max V = " + std::to_string(value_of(g.potential_max)) + " J";
+                " kg^2 m^4/s^2 expected > max V = " + std::to_string(value_of(g.potential_max)) +
+                " kg^2 m^4/s^2";
   } else if (!g.stable) {
     g.status = GaitStatus::kUnstable;
     g.message = "delta^2 = " + std::to_string(d2v) + " expected < 1 (eq. (28))";

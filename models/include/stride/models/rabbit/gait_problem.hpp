@@ -33,6 +33,11 @@
 namespace stride::models::rabbit {
 
 /// The objective: eq. (31) literally, or one of the variants of GaitProfile (for comparison).
+/// Observed (1.25 m/s, K = 0, default options): the literal |Γᵀ q̇| lets joints exchange energy for
+/// free, so its optimum approaches the impact loss per metre (≈ 5 J/m, local optima 4.7-10 J/m);
+/// the sum of joint powers gives ≈ 55 J/m; ∫ΓᵀΓ dt gives a unique optimum (all 12 family seeds)
+/// that, times c = V_m/K_t calibrated on C_s = c Γ_sᵀΓ_s = 563 J/s (Table II) at that gait, is
+/// ≈ 190 J/m, near Table II's 184 J/m: the paper's "proportional to the Joule loss" reading.
 enum class WalkingCost {
   kTotalPower,     ///< C_w = (1/d) ∫ |Γᵀ q̇| dt, eq. (31) as printed [J/m]
   kJointPowers,    ///< (1/d) ∫ Σ_i |Γ_i q̇_i| dt [J/m]
@@ -50,8 +55,8 @@ struct FarrellGaitOptions {
   double max_friction = 2.0 / 3.0;  ///< |R_x/R_z| ≤ this (Sec. V-B)
   double min_inertia = 1.0;         ///< I(s) ≥ this [kg m²] (a strict I > 0; the seed has I ≥ 5)
   double potential_margin = 0.05;   ///< ζ*(0) ≥ (1 + this) V(s) + min_zeta (eq. (22) with a margin)
-  double min_zeta = 5.0;  ///< [J]: ζ(s) ≥ this, i.e. ṡ stays away from 0 (ζ ≈ 300 J on gaits)
-  double min_potential_drop = 1.0;              ///< V(1) ≤ −this [J] (radicand of eq. (27) positive)
+  double min_zeta = 5.0;  ///< ζ(s) ≥ this [kg² m⁴/s²]: ṡ stays away from 0 (ζ ≈ 600 on gaits)
+  double min_potential_drop = 1.0;              ///< V(1) ≤ −this [kg² m⁴/s²] (eq. (27) radicand > 0)
   double stability_margin = 0.02;               ///< δ² ≤ 1 − this (eq. (28))
   double clearance = 0.01;                      ///< swing ankle ≥ clearance·sin(π s) [m] (our addition)
   double knee_min = 0.0;                        ///< q2, q4 ≥ this [rad] (our addition)
@@ -76,8 +81,8 @@ struct FarrellConstraintLayout {
   int normal = 0;     ///< n rows (R_min − R_z)/(m g)
   int friction = 0;   ///< 2n rows (±R_x − μ R_z)/(m g)
   int inertia = 0;    ///< n rows (I_min − I)/I_min
-  int zeta = 0;       ///< n rows ((1 + margin) V + ζ_min − ζ*)/100 J
-  int potential = 0;  ///< 1 row (V(1) + drop)/100 J
+  int zeta = 0;       ///< n rows ((1 + margin) V + ζ_min − ζ*)/100 kg² m⁴/s²
+  int potential = 0;  ///< 1 row (V(1) + drop)/100 kg² m⁴/s²
   int stability = 0;  ///< 1 row δ² − (1 − margin)
   int clearance = 0;  ///< n − 2 rows (clearance sin(π s) − z_P)/0.01 m, interior samples
   int knees = 0;      ///< 2n rows (knee_min − q2), (knee_min − q4) [rad]

@@ -14,6 +14,8 @@
 /// (eq. (6)), T = ∫ ds/ṡ, v = (x_P − x_A)/T, C_w = (1/(x_P − x_A)) ∫_0^1 |Γᵀ dq^d_{1:4}/ds| ds
 /// (eq. (31) with dt = ds/ṡ; the absolute value of the total actuator power, literally).
 ///
+/// Units: σ_A [kg m²/s], so ζ = ½σ_A², V and ζ*(0) are in kg² m⁴/s² (not energies).
+///
 /// Quadrature (one rule for V, T and C_w): n equidistant samples s_i = i/(n − 1) including both
 /// ends, h = 1/(n − 1); the integral over [s_i, s_{i+1}] is that of the cubic through four
 /// neighbouring samples (i − 1 … i + 2; at the ends the first/last four), weights
@@ -38,7 +40,7 @@ namespace stride::models::rabbit {
 /// Settings of `evaluate_gait`.
 struct GaitOptions {
   int n_samples = 101;          ///< samples of s on [0, 1] including both ends (≥ 5)
-  double zeta_floor = 1e-6;     ///< ζ used on the orbit is at least this [J] (non-existing gaits only)
+  double zeta_floor = 1e-6;     ///< ζ on the orbit ≥ this [kg² m⁴/s²] (non-existing gaits only)
   double inertia_floor = 1e-3;  ///< I(s) in divisions is at least this [kg m²] (non-existing gaits only)
   bool standing = true;         ///< compute Γ_sᵀΓ_s (eq. (32), double, needs a model copy)
   /// \throws std::invalid_argument on n_samples < 5 or non-positive/non-finite floors.
@@ -69,8 +71,8 @@ struct GaitProfile {
   Eigen::VectorXd s;     ///< samples [−]
   Matrix q, dq;          ///< q^d(s), dq^d/ds (5 × n) [rad]
   Vector inertia;        ///< I(s) = d5 dq^d/ds (eq. (18a)) [kg m²]
-  Vector potential;      ///< V(s) (eq. (20)) [J]
-  Vector zeta;           ///< ζ(s) = ζ*(0) − V(s) on the orbit (unfloored) [J]
+  Vector potential;      ///< V(s) (eq. (20)) [kg² m⁴/s²]
+  Vector zeta;           ///< ζ(s) = ζ*(0) − V(s) on the orbit (unfloored) [kg² m⁴/s²]
   Vector s_dot, s_ddot;  ///< ṡ [1/s], s̈ (eq. (16)) [1/s²] (floored where ζ < zeta_floor)
   Matrix torque;         ///< Γ (4 × n, eq. (17)) [N m]
   Matrix reaction;       ///< R = (R_x, R_z) (2 × n, eq. (8)) [N]
@@ -82,11 +84,11 @@ struct GaitProfile {
 
   S delta{};            ///< δ, eq. (23) literally
   S delta_alpha{};      ///< I(0)/(α I(1)), equal to δ when eq. (12) holds
-  S zeta_star{};        ///< ζ*(0), eq. (26) [J]
+  S zeta_star{};        ///< ζ*(0), eq. (26) [kg² m⁴/s²]
   S s_dot_star{};       ///< ṡ*(0), eq. (27) [1/s] (0 if its radicand is ≤ 0)
   S radicand{};         ///< −2V(1)/(α² I(1)² − I(0)²) of eq. (27) [1/s²]
-  S potential_end{};    ///< V(1) [J]
-  S potential_max{};    ///< max_i V(s_i) [J]
+  S potential_end{};    ///< V(1) [kg² m⁴/s²]
+  S potential_max{};    ///< max_i V(s_i) [kg² m⁴/s²]
   S step_length{};      ///< x_P − x_A at s = 1 [m]
   S step_time{};        ///< T = ∫ ds/ṡ [s]
   S speed{};            ///< (x_P − x_A)/T [m/s]
@@ -142,7 +144,7 @@ template <class S>
 GaitProfile<S> evaluate_parameters(const RabbitModel& model, const VectorS<S>& p,
                                    const GaitOptions& options = {}, bool clamp = false);
 
-/// The integrand of eq. (20), I(s) (K (q_a(s) − q0) − m g x_g(s)) [J], with the model's spring, at
+/// The integrand of eq. (20), I(s) (K (q_a(s) − q0) − m g x_g(s)) [kg² m⁴/s²], with the model's spring, at
 /// any s (for independent quadratures).
 double zero_dynamics_integrand(const RabbitModel& model, const ReferenceMotion& reference, double s);
 /// I(s) = d5(q^d(s)) dq^d/ds (eq. (18a)) [kg m²].
