@@ -12,6 +12,7 @@
 #include <string>
 
 #include "stride/models/hzd/walker_model.hpp"
+#include "stride/models/rabbit/farrell_instance.hpp"
 #include "stride/models/registry.hpp"
 #include "stride/models/slip/slip_registry.hpp"
 
@@ -137,6 +138,7 @@ TEST(ParameterSchema, RegistryDefaultsAreTheStructDefaults) {
        merged({models::rimless_wheel_schema().defaults(), models::rimless_wheel_start_schema().defaults()})},
       {"hzd.bauer", hzd::walker_schema().defaults(hzd::walker_parameters("bauer"))},
       {"hzd.rabbit", hzd::walker_schema().defaults(hzd::walker_parameters("rabbit"))},
+      {"rabbit.farrell", models::rabbit::farrell_walker_schema().defaults()},
       {"slip.passive",
        merged({slip::slip_mechanics_schema().defaults(), slip::passive_gait_choice_schema().defaults(),
                slip::slip_start_schema().defaults()})},
