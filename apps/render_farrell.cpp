@@ -29,8 +29,9 @@ std::string pair(const std::vector<studies::Claim>& claims, const std::string& i
 }
 
 std::string status(const FarrellGait& g) {
-  std::string s = g.optimized ? analysis::to_string(g.nlp.status) + " (" + std::to_string(g.nlp.evaluations) + ")"
-                              : "kept";
+  std::string s = g.optimized
+                      ? analysis::to_string(g.nlp.status) + " (" + std::to_string(g.nlp.evaluations) + ")"
+                      : "kept";
   if (!g.feasible) s += "; invalid: " + g.failure;
   return s;
 }
@@ -62,8 +63,8 @@ nlohmann::json profile_json(const FarrellGait& g) {
   }
   j["torque"] = tau;
   if (g.verification && g.verification->converged) {
-    nlohmann::json full{{"t", nlohmann::json::array()}, {"qa", nlohmann::json::array()},
-                        {"fri", nlohmann::json::array()}};
+    nlohmann::json full{
+        {"t", nlohmann::json::array()}, {"qa", nlohmann::json::array()}, {"fri", nlohmann::json::array()}};
     for (const auto& smp : g.verification->step.samples) {
       full["t"].push_back(smp.t);
       full["qa"].push_back(smp.q[0] + smp.q[1] + smp.q[4]);
@@ -90,27 +91,29 @@ nlohmann::json figure_data(const studies::FarrellStudyResult& r) {
 
 void table2(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Table II (Case 2: motion re-optimized for each spring), paper | Stride**\n\n"
-     << "| K [N m/rad] | q0 [rad] | C_w [J/m] | C_s [J/s] | δC walk 2 m [J] | δC stand 2 s [J] | δC both [J] | SLSQP "
+     << "| K [N m/rad] | q0 [rad] | C_w [J/m] | C_s [J/s] | δC walk 2 m [J] | δC stand 2 s [J] | δC both [J] "
+        "| SLSQP "
         "(evals) | δ² | full-model zero-dynamics multiplier | foot size [cm] |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   const FarrellGait& n = r.nominal;
   md << "| 0 | — | " << pair(r.claims, "farrell.case2.k0.cw", 4) << " | 563 | " << cell(ok(&n, n.cs), 4)
-     << " (calibration) | — | — | — | " << status(n) << " | " << cell(ok(&n, n.delta_sq), 6) << " | " << multiplier(n)
-     << " | " << cell(ok(&n, 100 * n.foot_size), 3) << " |\n";
+     << " (calibration) | — | — | — | " << status(n) << " | " << cell(ok(&n, n.delta_sq), 6) << " | "
+     << multiplier(n) << " | " << cell(ok(&n, 100 * n.foot_size), 3) << " |\n";
   for (const FarrellGait& g : r.case2) {
     const std::string id = "farrell." + g.id;
-    md << "| " << format_rounded(g.spring.stiffness, 3) << " | " << format_rounded(g.spring.offset, 3) << " | "
-       << pair(r.claims, id + ".cw", 4) << " | " << pair(r.claims, id + ".cs", 4) << " | "
+    md << "| " << format_rounded(g.spring.stiffness, 3) << " | " << format_rounded(g.spring.offset, 3)
+       << " | " << pair(r.claims, id + ".cw", 4) << " | " << pair(r.claims, id + ".cs", 4) << " | "
        << pair(r.claims, id + ".dc_walk", 3) << " | " << pair(r.claims, id + ".dc_stand", 3) << " | "
-       << pair(r.claims, id + ".dc_total", 3) << " | " << status(g) << " | " << cell(ok(&g, g.delta_sq), 6) << " | "
-       << multiplier(g) << " | " << cell(ok(&g, 100 * g.foot_size), 3) << " |\n";
+       << pair(r.claims, id + ".dc_total", 3) << " | " << status(g) << " | " << cell(ok(&g, g.delta_sq), 6)
+       << " | " << multiplier(g) << " | " << cell(ok(&g, 100 * g.foot_size), 3) << " |\n";
   }
   md << "\n";
 }
 
 void table3(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Table III (Case 3: spring and motion optimized together), paper | Stride**\n\n"
-     << "| l_max [cm] | K [N m/rad] | q0 [rad] | C_w [J/m] | C_s [J/s] | δC walk [J] | δC stand [J] | δC both [J] | "
+     << "| l_max [cm] | K [N m/rad] | q0 [rad] | C_w [J/m] | C_s [J/s] | δC walk [J] | δC stand [J] | δC "
+        "both [J] | "
         "SLSQP (evals) | δ² | full-model multiplier |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const FarrellGait& g : r.case3) {
@@ -119,22 +122,23 @@ void table3(std::ostringstream& md, const studies::FarrellStudyResult& r) {
        << " | " << pair(r.claims, id + ".k", 4) << " | " << pair(r.claims, id + ".q0", 4) << " | "
        << pair(r.claims, id + ".cw", 4) << " | " << pair(r.claims, id + ".cs", 4) << " | "
        << pair(r.claims, id + ".dc_walk", 3) << " | " << pair(r.claims, id + ".dc_stand", 3) << " | "
-       << pair(r.claims, id + ".dc_total", 3) << " | " << status(g) << " | " << cell(ok(&g, g.delta_sq), 6) << " | "
-       << multiplier(g) << " |\n";
+       << pair(r.claims, id + ".dc_total", 3) << " | " << status(g) << " | " << cell(ok(&g, g.delta_sq), 6)
+       << " | " << multiplier(g) << " |\n";
   }
   md << "\n";
 }
 
 void case1_table(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Case 1: the no-spring optimum with a spring added (motion kept)**\n\n"
-     << "| K [N m/rad] | q0 [rad] | gait | speed [m/s] | C_w [J/m] | foot size [cm] | mean FRI [cm] | δ² | C_s [J/s] "
+     << "| K [N m/rad] | q0 [rad] | gait | speed [m/s] | C_w [J/m] | foot size [cm] | mean FRI [cm] | δ² | "
+        "C_s [J/s] "
         "|\n|---|---|---|---|---|---|---|---|---|\n";
   for (const FarrellGait& g : r.case1)
-    md << "| " << format_rounded(g.spring.stiffness, 3) << " | " << format_rounded(g.spring.offset, 3) << " | "
-       << (g.feasible ? "exists" : g.failure) << " | " << cell(ok(&g, g.profile.speed), 4) << " | "
+    md << "| " << format_rounded(g.spring.stiffness, 3) << " | " << format_rounded(g.spring.offset, 3)
+       << " | " << (g.feasible ? "exists" : g.failure) << " | " << cell(ok(&g, g.profile.speed), 4) << " | "
        << cell(ok(&g, g.profile.cost_of_walking), 4) << " | " << cell(ok(&g, 100 * g.foot_size), 3) << " | "
-       << cell(ok(&g, 100 * g.fri_mean), 3) << " | " << cell(ok(&g, g.delta_sq), 5) << " | " << cell(ok(&g, g.cs), 4)
-       << " |\n";
+       << cell(ok(&g, 100 * g.fri_mean), 3) << " | " << cell(ok(&g, g.delta_sq), 5) << " | "
+       << cell(ok(&g, g.cs), 4) << " |\n";
   md << "\n";
 }
 
@@ -154,8 +158,10 @@ void speeds_table(std::ostringstream& md, const studies::FarrellStudyResult& r) 
 
 void verification_table(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Full-model verification (12-state closed loop, finite-time law)**\n\n"
-     << "| gait | ζ*(0) eq. (26) [J] | ζ(0) full model [J] | δ² | zero-dynamics multiplier | largest transverse |λ| | "
-        "y → 0 after [s] | speed closed/full [m/s] | C_w closed/full [J/m] | min R_z [N] | max |R_x/R_z| | l range "
+     << "| gait | ζ*(0) eq. (26) [J] | ζ(0) full model [J] | δ² | zero-dynamics multiplier | largest "
+        "transverse |λ| | "
+        "y → 0 after [s] | speed closed/full [m/s] | C_w closed/full [J/m] | min R_z [N] | max |R_x/R_z| | l "
+        "range "
         "[cm] | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<const FarrellGait*> all{&r.nominal};
   for (const auto* v : {&r.case2, &r.case3, &r.speeds, &r.case1})
@@ -169,14 +175,15 @@ void verification_table(std::ostringstream& md, const studies::FarrellStudyResul
       continue;
     }
     const double transverse = v.fd.transverse.empty() ? 0.0 : std::abs(v.fd.transverse.front());
-    md << format_rounded(v.zeta0, 8) << " | " << format_rounded(g->delta_sq, 7) << " | " << multiplier(*g) << " | "
-       << format_rounded(transverse, 3) << " | " << format_optional(v.convergence_time, 3) << " | "
+    md << format_rounded(v.zeta0, 8) << " | " << format_rounded(g->delta_sq, 7) << " | " << multiplier(*g)
+       << " | " << format_rounded(transverse, 3) << " | " << format_optional(v.convergence_time, 3) << " | "
        << format_rounded(g->profile.speed, 5) << " / " << format_rounded(v.speed, 5) << " | "
-       << format_rounded(g->profile.cost_of_walking, 5) << " / " << format_rounded(v.cost_of_walking, 5) << " | "
-       << format_rounded(v.min_normal_force, 4) << " | " << format_rounded(v.max_friction_ratio, 3) << " | "
-       << format_rounded(100 * v.fri_min, 3) << " … " << format_rounded(100 * v.fri_max, 3) << " | "
-       << (v.violations.empty() ? std::string("none")
-                                : std::to_string(v.violations.size()) + " (" + v.violations.front().name + ")")
+       << format_rounded(g->profile.cost_of_walking, 5) << " / " << format_rounded(v.cost_of_walking, 5)
+       << " | " << format_rounded(v.min_normal_force, 4) << " | " << format_rounded(v.max_friction_ratio, 3)
+       << " | " << format_rounded(100 * v.fri_min, 3) << " … " << format_rounded(100 * v.fri_max, 3) << " | "
+       << (v.violations.empty()
+               ? std::string("none")
+               : std::to_string(v.violations.size()) + " (" + v.violations.front().name + ")")
        << " |\n";
   }
   md << "\n";
@@ -190,20 +197,25 @@ StudyOutput render_farrell_study(const StudyContext& ctx, const studies::Farrell
   std::ostringstream md;
   md << "#### Farrell: RABBIT with ankle springs under time-scaling control, " << format_rounded(o.speed, 3)
      << " m/s\n\n";
-  md << "Every motion minimizes the cost of walking C_w (eq. (31) as printed: the absolute value of the total "
-        "actuator power, per metre) over the 15 parameters of Sec. V-A (17 with the spring in Case 3) subject to "
+  md << "Every motion minimizes the cost of walking C_w (eq. (31) as printed: the absolute value of the "
+        "total "
+        "actuator power, per metre) over the 15 parameters of Sec. V-A (17 with the spring in Case 3) "
+        "subject to "
         "the constraints of Sec. V-B (R_z ≥ 100 N, friction ≤ 2/3, torso 0-15°, 0.6 < z_hf < 0.78 m, "
-        "0.1 < step < 0.8 m, existence and stability of the gait, the average speed) plus swing-foot clearance "
+        "0.1 < step < 0.8 m, existence and stability of the gait, the average speed) plus swing-foot "
+        "clearance "
         "and no knee hyperextension (our additions), on the closed-form zero dynamics with "
      << o.n_samples
-     << " samples of s (`models/rabbit/gait_problem.hpp`), by NLopt's SLSQP with exact gradients (forward AD). "
+     << " samples of s (`models/rabbit/gait_problem.hpp`), by NLopt's SLSQP with exact gradients (forward "
+        "AD). "
         "The paper's reference motions are not published: these are our own optima. The cost of standing is "
         "C_s = (V_m/K_t) Γ_sᵀΓ_s (eq. (32) in the end-of-step posture); V_m and K_t are not in the paper, so "
         "V_m/K_t = "
      << format_rounded(r.standing_factor, 5)
      << " J/s per (N m)² is calibrated once on Table II's no-spring row (563 J/s) with our no-spring "
         "optimum; every other C_s is a prediction. Every valid gait is verified on the full 12-state closed "
-        "loop (`studies/farrell_verification.hpp`): the Poincaré map at impact, finite-difference multipliers "
+        "loop (`studies/farrell_verification.hpp`): the Poincaré map at impact, finite-difference "
+        "multipliers "
         "(the finite-time law is not Lipschitz on the orbit, so the variational method does not apply), "
         "contact and FRI conditions along one period.\n\n";
   table2(md, r);
@@ -212,14 +224,15 @@ StudyOutput render_farrell_study(const StudyContext& ctx, const studies::Farrell
   speeds_table(md, r);
   verification_table(md, r);
   md << "- data `" << out.figure_base << ".json`\n\n";
-  md << figure_markdown(out,
-                        "Farrell reproduction: stance-tibia angle q_a, FRI against the foot and joint torques over "
-                        "one step; the ζ return map, closed form against the full model");
+  md << figure_markdown(
+      out,
+      "Farrell reproduction: stance-tibia angle q_a, FRI against the foot and joint torques over "
+      "one step; the ζ return map, closed form against the full model");
   out.markdown = md.str();
   const FarrellGait* k50 = r.find("case2.k50_q3p3");
-  out.summary = "C_w " + format_optional(ok(&r.nominal, r.nominal.profile.cost_of_walking), 4) + " J/m (paper 184), " +
-                "K=50: " + format_optional(ok(k50, k50 ? k50->profile.cost_of_walking : 0.0), 4) +
-                " J/m (paper 223)";
+  out.summary =
+      "C_w " + format_optional(ok(&r.nominal, r.nominal.profile.cost_of_walking), 4) + " J/m (paper 184), " +
+      "K=50: " + format_optional(ok(k50, k50 ? k50->profile.cost_of_walking : 0.0), 4) + " J/m (paper 223)";
   return out;
 }
 

@@ -11,8 +11,8 @@
 //   - trends and theory: one-sided bounds (counts of violations, differences between the closed
 //     form and the full model).
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <optional>
 #include <string>
@@ -29,8 +29,9 @@ struct Table2Row {
   double k, q0, cw, cs, dc_walk, dc_stand, dc_total;
 };
 constexpr Table2Row kTable2[] = {
-    {25, 3.3, 187, 460, 6, -205, -199}, {50, 3.3, 223, 359, 78, -407, -329}, {75, 3.3, 257, 278, 145, -570, -425},
-    {50, 3.2, 295, 307, 223, -511, -288}, {50, 3.4, 208, 409, 48, -308, -261},
+    {25, 3.3, 187, 460, 6, -205, -199},   {50, 3.3, 223, 359, 78, -407, -329},
+    {75, 3.3, 257, 278, 145, -570, -425}, {50, 3.2, 295, 307, 223, -511, -288},
+    {50, 3.4, 208, 409, 48, -308, -261},
 };
 constexpr double kNominalCw = 184, kNominalCs = 563;
 
@@ -39,7 +40,7 @@ struct Table3Row {
   double l_max, k, q0, cw, cs, dc_walk, dc_stand, dc_total;
 };
 constexpr Table3Row kTable3[] = {
-    {0.05, 4.79, 4.41, 171, 591, -27, 56, 30},   {0.10, 8.64, 4.43, 167, 622, -34, 118, 83},
+    {0.05, 4.79, 4.41, 171, 591, -27, 56, 30},    {0.10, 8.64, 4.43, 167, 622, -34, 118, 83},
     {0.15, 11.74, 4.45, 159, 653, -50, 181, 131}, {0.20, 14.35, 4.47, 151, 684, -67, 242, 176},
     {0.25, 17.12, 4.55, 144, 730, -80, 334, 255}, {0.30, 18.92, 4.67, 138, 776, -93, 425, 333},
 };
@@ -49,7 +50,6 @@ struct RangeRow {
   double speed, min, max;
 };
 constexpr RangeRow kRanges[] = {{0.75, 3.04, 3.25}, {1.0, 3.12, 3.31}, {1.25, 3.22, 3.39}, {1.5, 3.34, 3.47}};
-
 
 bool usable(const FarrellGait* g) { return g && g->feasible; }
 
@@ -100,8 +100,8 @@ std::optional<double> violations(const std::vector<std::optional<double>>& serie
 class ClaimWriter {
  public:
   ClaimWriter(std::vector<Claim>& out, std::string scenario) : out_(out), scenario_(std::move(scenario)) {}
-  void rel(const std::string& id, const std::string& what, std::optional<double> paper, std::optional<double> ours,
-           const std::string& unit, double tol, std::string note) {
+  void rel(const std::string& id, const std::string& what, std::optional<double> paper,
+           std::optional<double> ours, const std::string& unit, double tol, std::string note) {
     out_.push_back(make_claim("farrell." + id, scenario_, what, paper, ours, unit, tol, std::move(note)));
   }
   void bound(const std::string& id, const std::string& what, std::optional<double> ours, double bound,
@@ -116,22 +116,23 @@ class ClaimWriter {
 
 void table2_claims(const FarrellStudyResult& r, ClaimWriter& w) {
   const FarrellGait* nominal = &r.nominal;
-  w.rel("case2.k0.cw", "no spring: optimal cost of walking C_w (Table II)", kNominalCw, field(nominal, cw_of), "J/m",
-        0.10, gait_note(nominal));
+  w.rel("case2.k0.cw", "no spring: optimal cost of walking C_w (Table II)", kNominalCw, field(nominal, cw_of),
+        "J/m", 0.10, gait_note(nominal));
   for (const Table2Row& row : kTable2) {
     const std::string key = "k" + farrell_token(row.k, 0) + "_q" + farrell_token(row.q0, 1);
     const FarrellGait* g = r.find("case2." + key);
-    const std::string spring = "K = " + format_rounded(row.k, 4) + " N m/rad, q0 = " + format_rounded(row.q0, 4) +
+    const std::string spring = "K = " + format_rounded(row.k, 4) +
+                               " N m/rad, q0 = " + format_rounded(row.q0, 4) +
                                " rad, motion re-optimized (Table II)";
     const std::string note = gait_note(g);
     w.rel("case2." + key + ".cw", spring + ": C_w", row.cw, field(g, cw_of), "J/m", 0.10, note);
-    w.rel("case2." + key + ".cs", spring + ": C_s (V_m/K_t calibrated on the no-spring row)", row.cs, field(g, cs_of),
-          "J/s", 0.15, note);
+    w.rel("case2." + key + ".cs", spring + ": C_s (V_m/K_t calibrated on the no-spring row)", row.cs,
+          field(g, cs_of), "J/s", 0.15, note);
     const Changes c = changes(g, nominal);
     w.rel("case2." + key + ".dc_walk", spring + ": δC walking 2 m", row.dc_walk, c.walk, "J", 0.30, note);
     w.rel("case2." + key + ".dc_stand", spring + ": δC standing 2 s", row.dc_stand, c.stand, "J", 0.30, note);
-    w.rel("case2." + key + ".dc_total", spring + ": δC walking 2 m and standing 2 s", row.dc_total, c.total, "J",
-          0.30, note);
+    w.rel("case2." + key + ".dc_total", spring + ": δC walking 2 m and standing 2 s", row.dc_total, c.total,
+          "J", 0.30, note);
   }
 }
 
@@ -151,8 +152,8 @@ void table3_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     const Changes c = changes(g, &r.nominal);
     w.rel("case3." + key + ".dc_walk", what + ": δC walking 2 m", row.dc_walk, c.walk, "J", 0.30, note);
     w.rel("case3." + key + ".dc_stand", what + ": δC standing 2 s", row.dc_stand, c.stand, "J", 0.30, note);
-    w.rel("case3." + key + ".dc_total", what + ": δC walking 2 m and standing 2 s", row.dc_total, c.total, "J", 0.30,
-          note);
+    w.rel("case3." + key + ".dc_total", what + ": δC walking 2 m and standing 2 s", row.dc_total, c.total,
+          "J", 0.30, note);
   }
 }
 
@@ -162,15 +163,19 @@ void range_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     const FarrellGait* g = r.find("speed.v" + farrell_token(row.speed, 2));
     const std::string what = "no-spring optimum at " + format_rounded(row.speed, 4) + " m/s: ";
     w.rel(key + ".min", what + "min q_a over the step (Sec. VI)", row.min,
-          field(g, [](const FarrellGait& x) { return x.profile.min_tibia_angle; }), "rad", 0.015, gait_note(g));
+          field(g, [](const FarrellGait& x) { return x.profile.min_tibia_angle; }), "rad", 0.015,
+          gait_note(g));
     w.rel(key + ".max", what + "max q_a over the step (Sec. VI)", row.max,
-          field(g, [](const FarrellGait& x) { return x.profile.max_tibia_angle; }), "rad", 0.015, gait_note(g));
+          field(g, [](const FarrellGait& x) { return x.profile.max_tibia_angle; }), "rad", 0.015,
+          gait_note(g));
   }
 }
 
 // Case 1 (Sec. VI-A): trends over q0 ∈ {3.2, 3.3, 3.4} at each K, and over K at q0 = 3.3.
 void case1_claims(const FarrellStudyResult& r, ClaimWriter& w) {
-  auto g_of = [&r](double k, double q0) { return r.find("case1.k" + farrell_token(k, 0) + "_q" + farrell_token(q0, 1)); };
+  auto g_of = [&r](double k, double q0) {
+    return r.find("case1.k" + farrell_token(k, 0) + "_q" + farrell_token(q0, 1));
+  };
   auto series = [&](double k, const std::function<double(const FarrellGait&)>& f) {
     std::vector<std::optional<double>> s;
     for (double q0 : {3.2, 3.3, 3.4}) s.push_back(field(g_of(k, q0), f));
@@ -193,11 +198,13 @@ void case1_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     add(v_fri, violations(f, false));
     speed_slope.push_back(s[0] && s[2] ? std::optional<double>(*s[2] - *s[0]) : std::nullopt);
   }
-  const std::string note = "nominal no-spring motion with K ∈ {25, 50, 75} N m/rad × q0 ∈ {3.2, 3.3, 3.4} rad; "
-                           "count of adjacent pairs against the trend";
-  w.bound("case1.speed_rises_with_q0", "Case 1: average speed rises with q0 at every K (Sec. VI-A)", v_speed, 0.5,
+  const std::string note =
+      "nominal no-spring motion with K ∈ {25, 50, 75} N m/rad × q0 ∈ {3.2, 3.3, 3.4} rad; "
+      "count of adjacent pairs against the trend";
+  w.bound("case1.speed_rises_with_q0", "Case 1: average speed rises with q0 at every K (Sec. VI-A)", v_speed,
+          0.5, "pairs", note);
+  w.bound("case1.cost_rises_with_q0", "Case 1: C_w rises with q0 at every K (Sec. VI-A)", v_cost, 0.5,
           "pairs", note);
-  w.bound("case1.cost_rises_with_q0", "Case 1: C_w rises with q0 at every K (Sec. VI-A)", v_cost, 0.5, "pairs", note);
   w.bound("case1.effect_grows_with_k", "Case 1: the speed change over q0 grows with K (Sec. VI-A)",
           violations(speed_slope, true), 0.5, "pairs", note);
   std::vector<std::optional<double>> feet;
@@ -215,10 +222,11 @@ void case1_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     }
     if (*c2 > *c1) *above += 1;
   }
-  w.bound("case2.below_case1", "Case 2 (re-optimized) costs less than Case 1 (motion kept) for every spring (Sec. VI)",
-          above, 0.5, "springs", "Table II springs; count of springs where re-optimizing did not lower C_w");
-  w.bound("case1.fri_moves_back_with_q0", "Case 1: the mean FRI moves back as q0 grows (Sec. VI-A, 'generally')",
-          v_fri, 0.5, "pairs", note);
+  w.bound("case2.below_case1",
+          "Case 2 (re-optimized) costs less than Case 1 (motion kept) for every spring (Sec. VI)", above, 0.5,
+          "springs", "Table II springs; count of springs where re-optimizing did not lower C_w");
+  w.bound("case1.fri_moves_back_with_q0",
+          "Case 1: the mean FRI moves back as q0 grows (Sec. VI-A, 'generally')", v_fri, 0.5, "pairs", note);
 }
 
 void case3_trends(const FarrellStudyResult& r, ClaimWriter& w) {
@@ -230,12 +238,12 @@ void case3_trends(const FarrellStudyResult& r, ClaimWriter& w) {
     cs.push_back(field(g, cs_of));
   }
   const std::string note = "Case 3 optima for l_max = 5…30 cm; count of adjacent pairs against the trend";
-  w.bound("case3.k_grows_with_foot", "Case 3: optimal K grows with the foot size (Sec. VI-C)", violations(k, true),
-          0.5, "pairs", note);
-  w.bound("case3.cw_falls_with_foot", "Case 3: C_w falls as the foot grows (Table III)", violations(cw, false), 0.5,
-          "pairs", note);
-  w.bound("case3.cs_grows_with_foot", "Case 3: C_s grows with the foot size (Sec. VI-C)", violations(cs, true), 0.5,
-          "pairs", note);
+  w.bound("case3.k_grows_with_foot", "Case 3: optimal K grows with the foot size (Sec. VI-C)",
+          violations(k, true), 0.5, "pairs", note);
+  w.bound("case3.cw_falls_with_foot", "Case 3: C_w falls as the foot grows (Table III)",
+          violations(cw, false), 0.5, "pairs", note);
+  w.bound("case3.cs_grows_with_foot", "Case 3: C_s grows with the foot size (Sec. VI-C)",
+          violations(cs, true), 0.5, "pairs", note);
 }
 
 // The paper's own arithmetic: each δC column is 2 (C − C_nominal) (2 m, 2 s) from the tabulated,
@@ -252,8 +260,9 @@ void arithmetic_claims(ClaimWriter& w) {
                        std::abs(row.dc_stand - 2 * (row.cs - kNominalCs)),
                        std::abs(row.dc_total - (row.dc_walk + row.dc_stand))});
   }
-  const std::string note = "computed from the paper's tabulated C_w, C_s (rounded to 1 J/m, 1 J/s, so up to 2 J "
-                           "is rounding); no Stride physics";
+  const std::string note =
+      "computed from the paper's tabulated C_w, C_s (rounded to 1 J/m, 1 J/s, so up to 2 J "
+      "is rounding); no Stride physics";
   w.bound("table2.arithmetic", "Table II: max |δC − 2 ΔC| over its rows", worst2, 2.01, "J", note);
   w.bound("table3.arithmetic", "Table III: max |δC − 2 ΔC| over its rows", worst3, 2.01, "J", note);
 }
@@ -283,15 +292,19 @@ void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     *violations_count += static_cast<double>(v.violations.size());
   }
   if (n == 0) zeta_dev = delta_dev = max_abs = violations_count = std::nullopt;
-  const std::string note = "over the " + std::to_string(n) + " gaits verified on the full 12-state closed loop";
+  const std::string note =
+      "over the " + std::to_string(n) + " gaits verified on the full 12-state closed loop";
   w.bound("theory.zeta_star", "ζ*(0) of eq. (26) vs the full model's fixed point (max relative difference)",
           zeta_dev, 1e-4, "",
-          note + "; the closed form integrates eq. (20) on the study's samples of s, so up to ~1e-5 is quadrature error");
+          note +
+              "; the closed form integrates eq. (20) on the study's samples of s, so up to ~1e-5 is "
+              "quadrature error");
   w.bound("theory.delta_sq", "δ² of eq. (28) vs the full model's zero-dynamics multiplier (max |difference|)",
           delta_dev, 1e-4, "", note + "; closed form on the study's samples of s");
-  w.bound("stable", "every valid gait is stable on the full model: max |λ| over all multipliers", max_abs, 1.0, "",
-          note + " (finite-time law: the transverse multipliers vanish)");
-  w.bound("contact", "full-model contact and FRI violations along the orbits (R_z ≥ 100 N, friction ≤ 2/3, foot)",
+  w.bound("stable", "every valid gait is stable on the full model: max |λ| over all multipliers", max_abs,
+          1.0, "", note + " (finite-time law: the transverse multipliers vanish)");
+  w.bound("contact",
+          "full-model contact and FRI violations along the orbits (R_z ≥ 100 N, friction ≤ 2/3, foot)",
           violations_count, 0.5, "", note);
 }
 

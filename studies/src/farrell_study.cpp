@@ -25,8 +25,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-
-std::string spring_key(const FarrellSpring& s) { return "k" + farrell_token(s.stiffness, 0) + "_q" + farrell_token(s.offset, 1); }
+std::string spring_key(const FarrellSpring& s) {
+  return "k" + farrell_token(s.stiffness, 0) + "_q" + farrell_token(s.offset, 1);
+}
 
 std::string spring_label(const FarrellSpring& s) {
   if (s.stiffness == 0) return "no spring";
@@ -99,8 +100,8 @@ FarrellGait optimized(std::string id, std::string label, const rabbit::RabbitMod
 }
 
 // Case 1: the nominal motion with a spring added (not re-optimized). The gait may stop existing.
-FarrellGait with_spring_added(const FarrellGait& nominal, const FarrellSpring& spring, const FarrellStudyOptions& o,
-                              double standing_factor) {
+FarrellGait with_spring_added(const FarrellGait& nominal, const FarrellSpring& spring,
+                              const FarrellStudyOptions& o, double standing_factor) {
   FarrellGait g;
   g.id = "case1." + spring_key(spring);
   g.label = "nominal motion + " + spring_label(spring);
@@ -145,7 +146,8 @@ void FarrellStudyOptions::validate() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("farrell study: " + what); };
   if (!(speed > 0) || !std::isfinite(speed)) fail("speed: expected > 0 m/s, got " + std::to_string(speed));
   for (double v : range_speeds)
-    if (!(v > 0) || !std::isfinite(v)) fail("range_speeds: expected speeds > 0 m/s, got " + std::to_string(v));
+    if (!(v > 0) || !std::isfinite(v))
+      fail("range_speeds: expected speeds > 0 m/s, got " + std::to_string(v));
   for (const FarrellSpring& s : springs)
     if (!(s.stiffness > 0) || !std::isfinite(s.offset))
       fail("springs: expected K > 0 and a finite q0, got K = " + std::to_string(s.stiffness));
@@ -191,8 +193,9 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
 
   // No-spring optima at other speeds (the q_a ranges of Sec. VI).
   for (double v : o.range_speeds) {
-    FarrellGait g = v == o.speed ? r.nominal
-                                 : optimized("", "", bare, gait_options(o, v), o.nlp, warm, "warm from nominal");
+    FarrellGait g = v == o.speed
+                        ? r.nominal
+                        : optimized("", "", bare, gait_options(o, v), o.nlp, warm, "warm from nominal");
     g.id = "speed.v" + farrell_token(v, 2);
     g.label = "no spring, " + format_rounded(v, 3) + " m/s";
     derive(g, r.standing_factor);
@@ -217,8 +220,8 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
   // Case 2: the motion re-optimized for each spring, from the nominal optimum.
   for (const FarrellSpring& s : o.springs) {
     const rabbit::RabbitModel m = bare.with_spring(s.stiffness, s.offset);
-    FarrellGait g = optimized("case2." + spring_key(s), spring_label(s) + ", motion re-optimized", m, go, o.nlp, warm,
-                              "warm from nominal");
+    FarrellGait g = optimized("case2." + spring_key(s), spring_label(s) + ", motion re-optimized", m, go,
+                              o.nlp, warm, "warm from nominal");
     derive(g, r.standing_factor);
     verify(g, o);
     r.case2.push_back(std::move(g));
@@ -231,8 +234,9 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
     rabbit::FarrellGaitOptions g3 = go;
     g3.free_spring = true;
     g3.foot_size = l;
-    FarrellGait g = optimized("case3.l" + farrell_token(l * 100, 0), "l_max = " + format_rounded(l * 100, 3) + " cm", bare, g3,
-                              o.nlp, start, start_label);
+    FarrellGait g =
+        optimized("case3.l" + farrell_token(l * 100, 0), "l_max = " + format_rounded(l * 100, 3) + " cm",
+                  bare, g3, o.nlp, start, start_label);
     derive(g, r.standing_factor);
     verify(g, o);
     if (g.feasible) {

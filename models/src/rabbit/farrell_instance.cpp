@@ -17,9 +17,10 @@ const ParameterSchema<FarrellWalkerParams>& farrell_walker_schema() {
           .real("stiffness", &P::stiffness, "N m/rad", "ankle spring K (Farrell eq. (2))", 0.0, 1e4)
           .real("offset", &P::offset, "rad", "spring offset q0 of q_a", 0.0, 7.0)
           .real("speed", &P::speed, "m/s", "design speed of the seed motion", kPositive, 5.0)
-          .real("zeta_scale", &P::zeta_scale, "", "start at zeta(0) = zeta_scale * zeta*(0) (eq. (26))", kPositive,
-                100.0)
-          .real("perturbation", &P::perturbation, "rad", "offset of the stance hip q1 at the start", -0.5, 0.5);
+          .real("zeta_scale", &P::zeta_scale, "", "start at zeta(0) = zeta_scale * zeta*(0) (eq. (26))",
+                kPositive, 100.0)
+          .real("perturbation", &P::perturbation, "rad", "offset of the stance hip q1 at the start", -0.5,
+                0.5);
   return schema;
 }
 
@@ -32,9 +33,9 @@ ModelInstance make_farrell_walker_instance(const FarrellWalkerParams& p) {
   const ReferenceMotion reference = reference_from_parameters(*model, params);
   const GaitProfile<double> g = evaluate_parameters(*model, params);
   if (!g.exists())
-    throw std::invalid_argument("rabbit.farrell: the seed motion has no periodic orbit with K = " +
-                                std::to_string(p.stiffness) + " N m/rad, q0 = " + std::to_string(p.offset) +
-                                " rad: " + to_string(g.status) + " " + g.message);
+    throw std::invalid_argument(
+        "rabbit.farrell: the seed motion has no periodic orbit with K = " + std::to_string(p.stiffness) +
+        " N m/rad, q0 = " + std::to_string(p.offset) + " rad: " + to_string(g.status) + " " + g.message);
   auto walker = std::make_shared<const RabbitWalker>(model, reference, default_time_scaling_law());
   ModelInstance m;
   // The system's callbacks refer to the walker: keep it alive with the system (aliasing).

@@ -59,11 +59,12 @@ RabbitModel::RabbitModel(const RabbitParams& params) : params_(params) {
   biped_ = std::make_shared<multibody::FiveLinkBiped>(params_.body);
   auto stance = std::make_shared<PlanarTree>(biped_->stance());
   tree_ = std::make_shared<MappedPlanarTree>(
-      stance, multibody::coordinates_from_absolute_angles(*stance, farrell_angle_matrix(), farrell_angle_offset()));
+      stance,
+      multibody::coordinates_from_absolute_angles(*stance, farrell_angle_matrix(), farrell_angle_offset()));
   auto augmented = std::make_shared<PlanarTree>(biped_->augmented());
   augmented_ = std::make_shared<MappedPlanarTree>(
-      augmented,
-      multibody::coordinates_from_absolute_angles(*augmented, farrell_angle_matrix(), farrell_angle_offset()));
+      augmented, multibody::coordinates_from_absolute_angles(*augmented, farrell_angle_matrix(),
+                                                             farrell_angle_offset()));
   mass_ = 0.0;
   for (int i = 0; i < 5; ++i) {
     const multibody::PlanarBody& b = stance->body(i);

@@ -11,11 +11,11 @@
 
 namespace {
 
+using std::numbers::pi;
 using stride::models::rabbit::Mat5;
 using stride::models::rabbit::RabbitModel;
 using stride::models::rabbit::RabbitParams;
 using stride::models::rabbit::Vec5;
-using std::numbers::pi;
 
 RabbitModel spring_model(double k = 50.0, double q0 = 3.3) {
   RabbitParams p;
@@ -104,7 +104,9 @@ TEST(RabbitModel, GroundReactionIsMassTimesCentreOfMassAcceleration) {
   const Eigen::VectorXd qd = (Vec5() << 0.3, -1.1, 0.7, 2.0, -0.4).finished();
   const Eigen::VectorXd qdd = (Vec5() << 1.0, 2.0, -3.0, 0.5, 0.2).finished();
   const double h = 1e-4;
-  auto com = [&](double t) -> Eigen::Vector2d { return m.com(Eigen::VectorXd(q + qd * t + qdd * (0.5 * t * t))); };
+  auto com = [&](double t) -> Eigen::Vector2d {
+    return m.com(Eigen::VectorXd(q + qd * t + qdd * (0.5 * t * t)));
+  };
   const Eigen::Vector2d acc = (com(h) - 2 * com(0.0) + com(-h)) / (h * h);
   const Eigen::Vector2d expected = m.total_mass() * (acc + Eigen::Vector2d(0.0, m.gravity()));
   EXPECT_NEAR((m.ground_reaction(q, qd, qdd) - expected).norm(), 0.0, 1e-4);
@@ -129,10 +131,12 @@ TEST(RabbitModel, ImpactConservesMomentumAboutTheNewContact) {
   EXPECT_NEAR(r.momentum_minus, m.momentum_row(qv).dot(Eigen::VectorXd(qd)), 1e-12);
   EXPECT_NEAR(r.momentum_plus, r.momentum_minus + m.total_mass() * x_p * zg_dot, 1e-10);
   // After the swap, σ_A⁺ is d5(q⁺) q̇⁺ about the new stance ankle.
-  EXPECT_NEAR(m.momentum_row(Eigen::VectorXd(r.q_plus)).dot(Eigen::VectorXd(r.qd_plus)), r.momentum_plus, 1e-10);
+  EXPECT_NEAR(m.momentum_row(Eigen::VectorXd(r.q_plus)).dot(Eigen::VectorXd(r.qd_plus)), r.momentum_plus,
+              1e-10);
   // The new stance foot is at rest: in the new labels its ankle is the origin of a pinned tree,
   // so the old stance ankle's velocity is the new swing ankle's.
-  const Eigen::Vector2d v_swing = m.swing_ankle_jacobian(Eigen::VectorXd(r.q_plus)) * Eigen::VectorXd(r.qd_plus);
+  const Eigen::Vector2d v_swing =
+      m.swing_ankle_jacobian(Eigen::VectorXd(r.q_plus)) * Eigen::VectorXd(r.qd_plus);
   EXPECT_NEAR(v_swing.y(), r.liftoff_velocity, 1e-10);
   // The templated map gives the same velocities.
   const Eigen::MatrixXd map = m.impact_velocity_map(Eigen::VectorXd(q));

@@ -96,7 +96,7 @@ struct FarrellGait {
 /// Everything the study computed.
 struct FarrellStudyResult {
   double standing_factor = 0;  ///< V_m/K_t [V A/(N m)²… J/s per (N m)²], calibrated (file comment)
-  FarrellGait nominal;   ///< no spring, 1.25 m/s
+  FarrellGait nominal;         ///< no spring, 1.25 m/s
   std::vector<FarrellGait> case1, case2, case3, speeds;
   /// ζ map of the nominal gait with the K = 50, q0 = 3.3 spring (Case 2): ζ_k(0), the closed-form
   /// φ(ζ) (eq. (25)) and the full model's return.
