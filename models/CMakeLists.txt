@@ -8,7 +8,7 @@ set_target_properties(stride_models PROPERTIES EXPORT_NAME models OUTPUT_NAME st
 target_include_directories(stride_models PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(stride_models PUBLIC stride_hybrid stride_analysis PRIVATE stride_warnings Boost::headers)
+target_link_libraries(stride_models PUBLIC stride_hybrid PRIVATE stride_warnings Boost::headers)
 install(TARGETS stride_models EXPORT StrideTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -10,6 +10,7 @@ add_library(stride_studies
   src/hzd_study.cpp
   src/hzd_verification.cpp
   src/farrell_verification.cpp
+  src/farrell_gait_solve.cpp
   src/farrell_study.cpp
   src/farrell_claims.cpp
   src/bauer_study.cpp

@@ -13,6 +13,7 @@
 #include "stride/models/rabbit/gait_design.hpp"
 #include "stride/models/rabbit/rabbit_walker.hpp"
 #include "stride/models/rabbit/time_scaling.hpp"
+#include "stride/studies/farrell_gait_solve.hpp"
 #include "stride/studies/text.hpp"
 
 namespace stride::studies {
@@ -73,7 +74,7 @@ FarrellGait optimized(std::string id, std::string label, const rabbit::RabbitMod
   g.start = std::move(start_label);
   g.spring = {model.params().stiffness, model.params().offset};
   if (go.foot_size > 0) g.foot_limit = go.foot_size;
-  const rabbit::FarrellGaitResult r = rabbit::optimize_farrell_gait(model, go, nlp, start);
+  const FarrellGaitSolve r = optimize_farrell_gait(model, go, nlp, start);
   g.nlp = r.nlp;
   g.parameters = r.parameters;
   g.profile = r.values.profile;

@@ -164,7 +164,7 @@ Eigen::VectorXd FarrellGaitProblem::extend(const Eigen::VectorXd& p) const {
 }
 
 void FarrellGaitProblem::evaluate(const Eigen::VectorXd& p, bool derivatives,
-                                  analysis::NlpEvaluation& out) const {
+                                  FarrellGaitEvaluation& out) const {
   const int np = num_parameters();
   if (p.size() != np || !p.allFinite())
     throw std::invalid_argument("FarrellGaitProblem::evaluate: expected " + std::to_string(np) +
@@ -221,65 +221,6 @@ FarrellGaitValues FarrellGaitProblem::values(const Eigen::VectorXd& p_in) const 
       v.worst_row = r;
     }
   return v;
-}
-
-analysis::NonlinearProgram FarrellGaitProblem::program() const {
-  analysis::NonlinearProgram prog;
-  const int np = num_parameters();
-  prog.num_variables = np;
-  prog.num_inequality = layout_.num_inequality;
-  prog.num_equality = layout_.num_equality;
-  prog.lower = options_.lower.head(np);
-  prog.upper = options_.upper.head(np);
-  const FarrellGaitProblem self = *this;
-  prog.evaluate = [self](const Eigen::VectorXd& x, bool derivatives, analysis::NlpEvaluation& out) {
-    self.evaluate(x, derivatives, out);
-  };
-  return prog;
-}
-
-FarrellGaitResult optimize_farrell_gait(const RabbitModel& model, const FarrellGaitOptions& options,
-                                        const analysis::NlpOptions& nlp_options,
-                                        const Eigen::VectorXd& start) {
-  const FarrellGaitProblem problem(model, options);
-  const Eigen::VectorXd x0 = problem.extend(start);
-  const auto t0 = std::chrono::steady_clock::now();
-  FarrellGaitResult r;
-  r.nlp = analysis::solve_nlp(problem.program(), x0, nlp_options);
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.parameters = r.nlp.x;
-  r.values = problem.values(r.parameters);
-  return r;
-}
-
-FarrellMultistartResult optimize_farrell_gait_multistart(const RabbitModel& model,
-                                                         const FarrellGaitOptions& options,
-                                                         const analysis::NlpOptions& nlp_options,
-                                                         const std::vector<Eigen::VectorXd>& starts,
-                                                         double feasibility_tolerance) {
-  if (starts.empty())
-    throw std::invalid_argument("optimize_farrell_gait_multistart: expected >= 1 start, got 0");
-  FarrellMultistartResult m;
-  bool best_feasible = false;
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    FarrellGaitResult r = optimize_farrell_gait(model, options, nlp_options, starts[k]);
-    m.costs.push_back(r.values.cost);
-    m.violations.push_back(r.values.max_violation);
-    m.statuses.push_back(r.nlp.status);
-    m.evaluations += r.nlp.evaluations;
-    m.wall_seconds += r.wall_seconds;
-    const bool feasible =
-        r.nlp.usable() && r.values.max_violation <= feasibility_tolerance && r.values.profile.exists();
-    const bool better = m.best_index < 0 ||
-                        (feasible && (!best_feasible || r.values.cost < m.best.values.cost)) ||
-                        (!feasible && !best_feasible && r.values.max_violation < m.best.values.max_violation);
-    if (better) {
-      m.best = std::move(r);
-      m.best_index = static_cast<int>(k);
-      best_feasible = feasible;
-    }
-  }
-  return m;
 }
 
 }  // namespace stride::models::rabbit

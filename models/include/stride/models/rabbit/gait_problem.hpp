@@ -1,9 +1,9 @@
 #pragma once
 /// \file gait_problem.hpp
-/// Farrell's gait optimization (Sec. V-B) as an `analysis::NonlinearProgram` for `solve_nlp`
-/// (NLopt SLSQP): minimize the cost of walking C_w (eq. (31)) over the 15 parameters of the
-/// reference motion (Sec. V-A, gait_design.hpp), or over 17 with the ankle spring K, q0 free
-/// (Case 3, Sec. VI-C), subject to, at every sample s_i of the step (zero_dynamics.hpp):
+/// Farrell's gait optimization (Sec. V-B): objective, constraints and exact Jacobians for SLSQP
+/// (the solve itself is studies/farrell_gait_solve.hpp): minimize the cost of walking C_w (eq. (31)) over the
+/// 15 parameters of the reference motion (Sec. V-A, gait_design.hpp), or over 17 with the ankle spring K, q0
+/// free (Case 3, Sec. VI-C), subject to, at every sample s_i of the step (zero_dynamics.hpp):
 ///
 /// The paper's constraints (Sec. V-B, Sec. IV, Sec. VI-C):
 ///   R_z ≥ 100 N; |R_x| ≤ (2/3) R_z; 0 ≤ q_5f ≤ 15° (box; q_5i = q_5f by eq. (30));
@@ -25,7 +25,6 @@
 #include <string>
 #include <vector>
 
-#include "stride/analysis/nonlinear_program.hpp"
 #include "stride/models/rabbit/gait_design.hpp"
 #include "stride/models/rabbit/rabbit_model.hpp"
 #include "stride/models/rabbit/zero_dynamics.hpp"
@@ -94,6 +93,17 @@ struct FarrellConstraintLayout {
   [[nodiscard]] std::string name(int row) const;
 };
 
+/// One evaluation of the program (the fields of analysis::NlpEvaluation, which the studies layer
+/// fills from it: models do not depend on analysis).
+struct FarrellGaitEvaluation {
+  double objective = 0.0;               ///< objective_scale · cost
+  Eigen::VectorXd gradient;             ///< ∂f/∂p (with derivatives)
+  Eigen::VectorXd inequality;           ///< c_I (layout order), feasible when ≤ 0
+  Eigen::MatrixXd inequality_jacobian;  ///< ∂c_I/∂p (with derivatives)
+  Eigen::VectorXd equality;             ///< c_E
+  Eigen::MatrixXd equality_jacobian;    ///< ∂c_E/∂p (with derivatives)
+};
+
 /// A point of the problem in double: the profile and the constraint values.
 struct FarrellGaitValues {
   GaitProfile<double> profile;
@@ -117,11 +127,9 @@ class FarrellGaitProblem {
   [[nodiscard]] int num_parameters() const {
     return options_.free_spring ? kMaxGaitParameters : kNumGaitParameters;
   }
-  /// The program for solve_nlp (bounds from the options; captures a copy of this problem).
-  [[nodiscard]] analysis::NonlinearProgram program() const;
   /// One evaluation at p (values; objective gradient and Jacobians by AD when `derivatives`).
   /// \throws std::invalid_argument on a p of the wrong size or non-finite.
-  void evaluate(const Eigen::VectorXd& p, bool derivatives, analysis::NlpEvaluation& out) const;
+  void evaluate(const Eigen::VectorXd& p, bool derivatives, FarrellGaitEvaluation& out) const;
   /// The double profile (with Γ_sᵀΓ_s) and constraint values at p.
   [[nodiscard]] FarrellGaitValues values(const Eigen::VectorXd& p) const;
   /// p of size 15 extended to num_parameters() with the model's K, q0 (clamped to the box), or p.
@@ -135,42 +143,5 @@ class FarrellGaitProblem {
   FarrellGaitOptions options_;
   FarrellConstraintLayout layout_;
 };
-
-/// Result of `optimize_farrell_gait`.
-struct FarrellGaitResult {
-  analysis::NlpResult nlp;     ///< the solver's outcome (objective = objective_scale·C_w)
-  Eigen::VectorXd parameters;  ///< the final p (15 or 17)
-  FarrellGaitValues values;    ///< profile and constraints at p
-  double wall_seconds = 0;     ///< wall time of the solve [s]
-};
-
-/// Minimizes C_w from `start` (15 entries, or 17 with free_spring; a 15-entry start of a
-/// free-spring problem gets the model's K, q0: warm starts from a no-spring optimum).
-/// \throws std::invalid_argument on invalid options or a start of the wrong size.
-FarrellGaitResult optimize_farrell_gait(const RabbitModel& model, const FarrellGaitOptions& options,
-                                        const analysis::NlpOptions& nlp_options,
-                                        const Eigen::VectorXd& start);
-
-/// Result of `optimize_farrell_gait_multistart`.
-struct FarrellMultistartResult {
-  FarrellGaitResult best;                     ///< the chosen run
-  int best_index = -1;                        ///< its start
-  std::vector<double> costs;                  ///< final cost of each start (FarrellGaitValues::cost)
-  std::vector<double> violations;             ///< final max violation of each start
-  std::vector<analysis::NlpStatus> statuses;  ///< solver outcome of each start
-  int evaluations = 0;                        ///< model evaluations over all starts
-  double wall_seconds = 0;                    ///< over all starts [s]
-};
-
-/// optimize_farrell_gait from every start; the best is the lowest cost among the runs that are
-/// `usable()` with max_violation ≤ feasibility_tolerance and an existing gait, otherwise the
-/// run with the smallest violation (SLSQP is local and the problem is not convex, e.g. the
-/// |Γᵀ q̇| of eq. (31) is not smooth). \throws std::invalid_argument on no starts (or as
-/// optimize_farrell_gait).
-FarrellMultistartResult optimize_farrell_gait_multistart(const RabbitModel& model,
-                                                         const FarrellGaitOptions& options,
-                                                         const analysis::NlpOptions& nlp_options,
-                                                         const std::vector<Eigen::VectorXd>& starts,
-                                                         double feasibility_tolerance = 1e-6);
 
 }  // namespace stride::models::rabbit
