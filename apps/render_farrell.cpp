@@ -136,7 +136,7 @@ void case1_table(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   for (const FarrellGait& g : r.case1)
     md << "| " << format_rounded(g.spring.stiffness, 3) << " | " << format_rounded(g.spring.offset, 3)
        << " | " << (g.feasible ? "exists" : g.failure) << " | " << cell(ok(&g, g.profile.speed), 4) << " | "
-       << cell(ok(&g, g.profile.cost_of_walking), 4) << " | " << cell(ok(&g, 100 * g.foot_size), 3) << " | "
+       << cell(ok(&g, g.cw), 4) << " | " << cell(ok(&g, 100 * g.foot_size), 3) << " | "
        << cell(ok(&g, 100 * g.fri_mean), 3) << " | " << cell(ok(&g, g.delta_sq), 5) << " | "
        << cell(ok(&g, g.cs), 4) << " |\n";
   md << "\n";
@@ -149,7 +149,7 @@ void speeds_table(std::ostringstream& md, const studies::FarrellStudyResult& r) 
   for (const FarrellGait& g : r.speeds) {
     const std::string id = "farrell.qa." + g.id.substr(std::string("speed.").size());
     md << "| " << g.label.substr(g.label.find(", ") + 2) << " | " << pair(r.claims, id + ".min", 4) << " | "
-       << pair(r.claims, id + ".max", 4) << " | " << cell(ok(&g, g.profile.cost_of_walking), 4) << " | "
+       << pair(r.claims, id + ".max", 4) << " | " << cell(ok(&g, g.cw), 4) << " | "
        << cell(ok(&g, g.profile.step_length), 4) << " | " << cell(ok(&g, g.profile.step_time), 4) << " | "
        << status(g) << " |\n";
   }
@@ -160,7 +160,8 @@ void verification_table(std::ostringstream& md, const studies::FarrellStudyResul
   md << "**Full-model verification (12-state closed loop, finite-time law)**\n\n"
      << "| gait | ζ*(0) eq. (26) [J] | ζ(0) full model [J] | δ² | zero-dynamics multiplier | largest "
         "transverse |λ| | "
-        "y → 0 after [s] | speed closed/full [m/s] | C_w closed/full [J/m] | min R_z [N] | max |R_x/R_z| | l "
+        "y → 0 after [s] | speed closed/full [m/s] | eq. (31) printed, closed/full [J/m] | min R_z [N] | max "
+        "|R_x/R_z| | l "
         "range "
         "[cm] | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<const FarrellGait*> all{&r.nominal};
@@ -197,14 +198,19 @@ StudyOutput render_farrell_study(const StudyContext& ctx, const studies::Farrell
   std::ostringstream md;
   md << "#### Farrell: RABBIT with ankle springs under time-scaling control, " << format_rounded(o.speed, 3)
      << " m/s\n\n";
-  md << "Every motion minimizes the cost of walking C_w (eq. (31) as printed: the absolute value of the "
-        "total "
-        "actuator power, per metre) over the 15 parameters of Sec. V-A (17 with the spring in Case 3) "
-        "subject to "
-        "the constraints of Sec. V-B (R_z ≥ 100 N, friction ≤ 2/3, torso 0-15°, 0.6 < z_hf < 0.78 m, "
-        "0.1 < step < 0.8 m, existence and stability of the gait, the average speed) plus swing-foot "
-        "clearance "
-        "and no knee hyperextension (our additions), on the closed-form zero dynamics with "
+  const char* readings[] = {"eq. (31) as printed, (1/d)∫|Γᵀq̇|dt",
+                            "the sum of the absolute joint powers, (1/d)∫Σ|Γ_i q̇_i|dt",
+                            "the Joule reading (V_m/K_t)(1/d)∫ΓᵀΓdt"};
+  md << "Every motion minimizes the cost of walking C_w, read as " << readings[o.objective]
+     << " (Sec. V-B calls the cost proportional to the motors' Joule loss, and Sec. V-C prices standing as "
+        "(V_m/K_t)Γ_sᵀΓ_s; eq. (31) as printed lets the joints trade energy for free, and its value at our "
+        "optimum is claim `farrell.case2.k0.cw_printed`), over the 15 parameters of Sec. V-A (17 with the "
+        "spring in Case 3), subject to the constraints of Sec. V-B (R_z ≥ 100 N, friction ≤ 2/3, torso "
+        "0-15°, "
+        "0.6 < z_hf < 0.78 m, 0.1 < step < 0.8 m, existence and stability of the gait, the average speed) "
+        "plus "
+        "swing-foot clearance and no knee hyperextension (our additions), on the closed-form zero dynamics "
+        "with "
      << o.n_samples
      << " samples of s (`models/rabbit/gait_problem.hpp`), by NLopt's SLSQP with exact gradients (forward "
         "AD). "
@@ -230,9 +236,8 @@ StudyOutput render_farrell_study(const StudyContext& ctx, const studies::Farrell
       "one step; the ζ return map, closed form against the full model");
   out.markdown = md.str();
   const FarrellGait* k50 = r.find("case2.k50_q3p3");
-  out.summary =
-      "C_w " + format_optional(ok(&r.nominal, r.nominal.profile.cost_of_walking), 4) + " J/m (paper 184), " +
-      "K=50: " + format_optional(ok(k50, k50 ? k50->profile.cost_of_walking : 0.0), 4) + " J/m (paper 223)";
+  out.summary = "C_w " + format_optional(ok(&r.nominal, r.nominal.cw), 4) + " J/m (paper 184), " +
+                "K=50: " + format_optional(ok(k50, k50 ? k50->cw : 0.0), 4) + " J/m (paper 223)";
   return out;
 }
 

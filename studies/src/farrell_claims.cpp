@@ -70,7 +70,7 @@ std::string gait_note(const FarrellGait* g) {
   return n;
 }
 
-double cw_of(const FarrellGait& g) { return g.profile.cost_of_walking; }
+double cw_of(const FarrellGait& g) { return g.cw; }
 double cs_of(const FarrellGait& g) { return g.cs; }
 
 // The cost changes of Tables II-III: walking 2 m, standing 2 s, both; from C_w, C_s.
@@ -118,6 +118,12 @@ void table2_claims(const FarrellStudyResult& r, ClaimWriter& w) {
   const FarrellGait* nominal = &r.nominal;
   w.rel("case2.k0.cw", "no spring: optimal cost of walking C_w (Table II)", kNominalCw, field(nominal, cw_of),
         "J/m", 0.10, gait_note(nominal));
+  w.rel("case2.k0.cw_printed",
+        "no spring: eq. (31) as printed, (1/d)∫|Γᵀq̇|dt, at the study's optimum (Table II's 184 J/m)",
+        kNominalCw, field(nominal, [](const FarrellGait& g) { return g.cw_printed; }), "J/m", 0.10,
+        gait_note(nominal) +
+            "; |Γᵀq̇| lets the joints exchange energy for free, so this reading is far below any "
+            "Joule cost (the study's C_w uses the Joule reading, FarrellStudyOptions::objective)");
   for (const Table2Row& row : kTable2) {
     const std::string key = "k" + farrell_token(row.k, 0) + "_q" + farrell_token(row.q0, 1);
     const FarrellGait* g = r.find("case2." + key);

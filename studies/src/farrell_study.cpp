@@ -36,8 +36,12 @@ std::string spring_label(const FarrellSpring& s) {
 }
 
 // Derived numbers of a profile: δ², ζ*, foot size, time-averaged FRI, feasibility of the orbit.
-void derive(FarrellGait& g, double standing_factor) {
+void derive(FarrellGait& g, double standing_factor, int objective) {
   const auto& p = g.profile;
+  g.cw_printed = p.cost_of_walking;
+  g.cw = objective == 2   ? standing_factor * p.cost_torque_squared
+         : objective == 1 ? p.cost_joint_powers
+                          : p.cost_of_walking;
   g.delta_sq = p.delta * p.delta;
   g.zeta_star = p.zeta_star;
   g.foot_size = std::max(std::abs(p.min_fri), std::abs(p.max_fri));
@@ -116,7 +120,7 @@ FarrellGait with_spring_added(const FarrellGait& nominal, const FarrellSpring& s
   g.profile = rabbit::evaluate_parameters(model, Eigen::VectorXd(nominal.parameters.head(15)), opt);
   g.feasible = g.profile.exists() && g.profile.stable;
   if (!g.feasible) g.failure = rabbit::to_string(g.profile.status) + " " + g.profile.message;
-  derive(g, standing_factor);
+  derive(g, standing_factor, o.objective);
   return g;
 }
 
@@ -183,7 +187,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
                         rabbit::seed_parameters(bare, o.speed), "hand-built seed");
   const double gamma_sq = r.nominal.profile.standing_squared;
   r.standing_factor = r.nominal.feasible && gamma_sq > 0 ? o.standing_calibration / gamma_sq : 0.0;
-  derive(r.nominal, r.standing_factor);
+  derive(r.nominal, r.standing_factor, o.objective);
   verify(r.nominal, o);
   if (!r.nominal.feasible) {
     r.claims = farrell_claims(r, o);
@@ -199,7 +203,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
                         : optimized("", "", bare, gait_options(o, v), o.nlp, warm, "warm from nominal");
     g.id = "speed.v" + farrell_token(v, 2);
     g.label = "no spring, " + format_rounded(v, 3) + " m/s";
-    derive(g, r.standing_factor);
+    derive(g, r.standing_factor, o.objective);
     if (v != o.speed) verify(g, o);
     r.speeds.push_back(std::move(g));
   }
@@ -223,7 +227,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
     const rabbit::RabbitModel m = bare.with_spring(s.stiffness, s.offset);
     FarrellGait g = optimized("case2." + spring_key(s), spring_label(s) + ", motion re-optimized", m, go,
                               o.nlp, warm, "warm from nominal");
-    derive(g, r.standing_factor);
+    derive(g, r.standing_factor, o.objective);
     verify(g, o);
     r.case2.push_back(std::move(g));
   }
@@ -238,7 +242,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
     FarrellGait g =
         optimized("case3.l" + farrell_token(l * 100, 0), "l_max = " + format_rounded(l * 100, 3) + " cm",
                   bare, g3, o.nlp, start, start_label);
-    derive(g, r.standing_factor);
+    derive(g, r.standing_factor, o.objective);
     verify(g, o);
     if (g.feasible) {
       start = g.parameters;

@@ -15,7 +15,8 @@
 /// Cost of standing. C_s = (V_m/K_t) Γ_sᵀΓ_s (Sec. V-C). RABBIT's motor voltage and torque
 /// constant are not in the paper, so V_m/K_t is calibrated once on Table II's no-spring row
 /// (C_s = 563 J/s) with our no-spring optimum's Γ_s; every other C_s is then a prediction. The
-/// report says so, and the no-spring C_s is not a claim.
+/// report says so, and the no-spring C_s is not a claim. The same factor prices walking in the
+/// Joule reading of C_w (FarrellStudyOptions::objective), so the no-spring C_w is a prediction too.
 
 #include <optional>
 #include <string>
@@ -51,9 +52,13 @@ struct FarrellStudyOptions {
   analysis::NlpOptions nlp = default_nlp();
   bool verify = true;  ///< full-model verification of every gait
   FarrellVerificationOptions verification;
-  /// The objective: 0 = eq. (31) as printed (|total actuator power|, the paper's formula),
-  /// 1 = the sum of the absolute joint powers, 2 = ∫ΓᵀΓ (gait_problem.hpp, WalkingCost).
-  int objective = 0;
+  /// The reading of the cost of walking, optimized and reported as C_w (gait_problem.hpp,
+  /// WalkingCost): 0 = eq. (31) as printed, (1/d)∫|Γᵀq̇|dt; 1 = (1/d)∫Σ|Γ_i q̇_i|dt; 2 (default) =
+  /// the Joule reading (V_m/K_t)(1/d)∫ΓᵀΓdt with the V_m/K_t calibrated on standing. Sec. V-B
+  /// says the cost is "proportional to" the motors' Joule loss and Sec. V-C prices standing as
+  /// (V_m/K_t)Γ_sᵀΓ_s; eq. (31) as printed lets the joints trade energy for free (its optimum is
+  /// ~5-9 J/m, near the impact loss). The printed reading is reported beside it for every gait.
+  int objective = 2;
   /// Table II's no-spring standing cost, the calibration of V_m/K_t [J/s].
   double standing_calibration = 563.0;
 
@@ -84,11 +89,13 @@ struct FarrellGait {
   Eigen::VectorXd parameters;        ///< the 15 (or 17) parameters
   models::rabbit::ReferenceMotion reference;
   models::rabbit::GaitProfile<double> profile;  ///< closed form along the step
-  double cs = 0;                                ///< C_s = (V_m/K_t) Γ_sᵀΓ_s [J/s]
-  double delta_sq = 0;                          ///< δ² (eq. (23) squared)
-  double zeta_star = 0;                         ///< ζ*(0), eq. (26) [J]
-  double foot_size = 0;                         ///< required foot size max |l| (eq. (7)) [m]
-  double fri_mean = 0;                          ///< time average of l over the step [m]
+  double cw = 0;          ///< C_w in the study's reading (FarrellStudyOptions::objective) [J/m]
+  double cw_printed = 0;  ///< eq. (31) as printed, (1/d)∫|Γᵀq̇|dt [J/m]
+  double cs = 0;          ///< C_s = (V_m/K_t) Γ_sᵀΓ_s [J/s]
+  double delta_sq = 0;    ///< δ² (eq. (23) squared)
+  double zeta_star = 0;   ///< ζ*(0), eq. (26) [J]
+  double foot_size = 0;   ///< required foot size max |l| (eq. (7)) [m]
+  double fri_mean = 0;    ///< time average of l over the step [m]
   std::optional<FarrellVerification> verification;
   double seconds = 0;  ///< wall time of its solve and verification [s]
 };
