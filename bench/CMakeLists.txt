@@ -44,3 +44,10 @@ target_link_libraries(bench_vslip_feet PRIVATE stride_analysis stride_models ben
 # forward differences, and one warm-started SLSQP optimization at 1.0 m/s (n_α = 21, n_θ = 401).
 add_executable(bench_bauer bauer_optimization_bench.cpp)
 target_link_libraries(bench_bauer PRIVATE stride_studies stride_models benchmark::benchmark stride_warnings)
+
+# farrell_step_bench: the Farrell reproduction (issue 15): one closed-form gait evaluation, one
+# exact gradient, one 15-parameter SLSQP optimization at 1.25 m/s and one full-model step (CVODE);
+# `farrell_step_bench --write-input FILE` feeds the scipy peer (bench/run_farrell_peer.sh).
+add_executable(farrell_step_bench farrell_bench.cpp)
+target_link_libraries(farrell_step_bench PRIVATE stride_studies stride_models benchmark::benchmark
+                      nlohmann_json::nlohmann_json stride_warnings)

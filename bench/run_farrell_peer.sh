@@ -9,7 +9,10 @@
 #   3. runs bench/compare_farrell_peer.py: max state difference and CPU-time ratio peer / Stride,
 #      written to bench/results/farrell_peer.json (the console table goes to stdout).
 # Environment: BUILD (default build/), JOBS (default 2), NO_BUILD=1 (skip cmake), METHODS
-# (default "DOP853"; any of DOP853 LSODA Radau), REPEAT (peer repeats; default: the input's).
+# (default "DOP853"; any of DOP853 LSODA Radau), REPEAT (peer repeats; default: the input's),
+# BENCH_ARGS (more arguments of farrell_step_bench, e.g. "--spring --repeat 50"), TAG (a name part
+# of the result files: farrell_peer_TAG_input.json, farrell_peer_TAG_stride.json, farrell_peer_TAG.json),
+# BUILD_TYPE (CMAKE_BUILD_TYPE of the configure, default Release: timings of an unoptimized build mean nothing).
 # Without the C++ driver: INPUT=in.json STRIDE_RESULT=stride.json bench/run_farrell_peer.sh
 # compares the peer on INPUT with a given result file instead (e.g. the peer's own Radau run).
 # Exit status: that of compare_farrell_peer.py (1 when the peer disagrees with Stride).
@@ -19,7 +22,8 @@ build="${BUILD:-build}"
 [[ "$build" = /* ]] || build="$root/$build"
 results="$root/bench/results"
 mkdir -p "$results"
-input="${INPUT:-$results/farrell_peer_input.json}"
+name="farrell_peer${TAG:+_$TAG}"
+input="${INPUT:-$results/${name}_input.json}"
 peer="$root/scripts/rabbit_peer.py"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
@@ -27,12 +31,13 @@ trap 'rm -rf "$tmp"' EXIT
 if [[ -n "${STRIDE_RESULT:-}" ]]; then
   stride_json="$STRIDE_RESULT"
 else
-  stride_json="$results/farrell_peer_stride.json"
+  stride_json="$results/${name}_stride.json"
   if [[ -z "${NO_BUILD:-}" ]]; then
-    cmake -S "$root" -B "$build" -DSTRIDE_BUILD_BENCH=ON > /dev/null
+    cmake -S "$root" -B "$build" -DSTRIDE_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" > /dev/null
     cmake --build "$build" -j"${JOBS:-2}" --target farrell_step_bench
   fi
-  "$build/bench/farrell_step_bench" --write-input "$input" > "$stride_json"
+  # shellcheck disable=SC2086 # BENCH_ARGS is a list of words
+  "$build/bench/farrell_step_bench" --write-input "$input" ${BENCH_ARGS:-} > "$stride_json"
 fi
 
 peers=()
@@ -50,4 +55,4 @@ PY
 done
 
 exec /usr/bin/python3 "$root/bench/compare_farrell_peer.py" "$input" "$stride_json" "${peers[@]}" \
-  --out "$results/farrell_peer.json"
+  --out "$results/${name}.json"
