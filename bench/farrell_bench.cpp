@@ -5,14 +5,14 @@
 //     Optimizes the 15-parameter gait at 1.25 m/s (objective ∫ΓᵀΓ dt, WalkingCost::kTorqueSquared,
 //     the study's reading of "proportional to the Joule loss", Sec. V-B; from seed_parameters,
 //     SLSQP with the default NlpOptions and at most 400 evaluations), without spring or, with
-//     --spring, with K = 50 N m/rad, q0 = 3.3 rad (Table II). Writes the input of the scipy peer
-//     (scripts/rabbit_peer.py: model, reference coefficients a_j0..a_j4, the finite-time law of
-//     default_time_scaling_law, x0 on the zero-dynamics surface at ṡ*(0) of eq. (27), rtol, atol,
-//     t_max, repeat) to FILE and prints Stride's own result of the same step (t_impact, x_minus,
-//     x_plus, rhs_evaluations, steps, seconds_per_step, method) as JSON on stdout: one step of
-//     walker.system() with hybrid::Simulator (CVODE BDF, exact Jacobian) until the impact event,
-//     seconds_per_step = mean process CPU time over `repeat` runs, the reset included.
-//     bench/run_farrell_peer.sh runs this, the peer and bench/compare_farrell_peer.py.
+//     --spring, with K = 50 N m/rad, q0 = 3.3 rad (Table II; from the no-spring optimum). Writes the input of
+//     the scipy peer (scripts/rabbit_peer.py: model, reference coefficients a_j0..a_j4, the finite-time law
+//     of default_time_scaling_law, x0 on the zero-dynamics surface at ṡ*(0) of eq. (27), rtol, atol, t_max,
+//     repeat) to FILE and prints Stride's own result of the same step (t_impact, x_minus, x_plus,
+//     rhs_evaluations, steps, seconds_per_step, method) as JSON on stdout: one step of walker.system() with
+//     hybrid::Simulator (CVODE BDF, exact Jacobian) until the impact event, seconds_per_step = mean process
+//     CPU time over `repeat` runs, the reset included. bench/run_farrell_peer.sh runs this, the peer and
+//     bench/compare_farrell_peer.py.
 //
 //   farrell_step_bench [Google Benchmark flags]
 //     BM_FarrellProfile       one closed-form evaluation (evaluate_parameters, double) at the optimum;
@@ -42,6 +42,10 @@
 #include "stride/models/rabbit/zero_dynamics.hpp"
 #include "stride/studies/farrell_verification.hpp"
 
+// benchmark::DoNotOptimize is applied to whole objects (memory operands), never to a double that
+// a counter reports afterwards: GCC may satisfy the "+m,r" constraint of a small trivially
+// copyable value with a general register and hand back a corrupted double (observed here: a
+// counter of 7.4e-323 instead of 1697).
 namespace {
 
 namespace rabbit = stride::models::rabbit;
@@ -82,7 +86,8 @@ using GaitSolve = decltype(solve_gait(std::declval<const rabbit::RabbitModel&>()
 struct Gait {
   Spring spring;
   std::shared_ptr<const rabbit::RabbitModel> model;
-  Eigen::VectorXd seed;
+  Eigen::VectorXd seed;     ///< the start of the optimization
+  bool warm_start = false;  ///< the start is the no-spring optimum (else seed_parameters)
   GaitSolve solve;
   rabbit::ReferenceMotion reference;
   std::unique_ptr<rabbit::RabbitWalker> walker;
@@ -94,7 +99,14 @@ Gait optimize(const Spring& spring) {
   g.spring = spring;
   g.model = std::make_shared<const rabbit::RabbitModel>(
       rabbit::RabbitModel().with_spring(spring.stiffness, spring.offset));
-  g.seed = rabbit::seed_parameters(*g.model, kSpeed);
+  // With a spring, from the no-spring optimum (the study's Case 2 warm start): the hand-built seed
+  // stalls with K = 50, q0 = 3.3 (ζ*(0) < max V, eq. (22)) and SLSQP does not recover from it.
+  const rabbit::RabbitModel bare;
+  g.seed = rabbit::seed_parameters(bare, kSpeed);
+  if (spring.stiffness > 0.0) {
+    g.warm_start = true;
+    g.seed = solve_gait(bare, g.seed).parameters;
+  }
   g.solve = solve_gait(*g.model, g.seed);
   const rabbit::GaitProfile<double>& profile = g.solve.values.profile;
   if (!profile.exists() || !profile.stable)
@@ -178,6 +190,7 @@ json peer_input(const Gait& g, int repeat) {
   const rabbit::GaitProfile<double>& p = g.solve.values.profile;
   json gait = {{"objective", "torque_squared"},
                {"target_speed", kSpeed},
+               {"start", g.warm_start ? "no-spring optimum" : "seed_parameters(1.25 m/s)"},
                {"seed", to_vector(g.seed)},
                {"parameters", to_vector(g.solve.parameters)},
                {"nlp_status", stride::analysis::to_string(g.solve.nlp.status)},
@@ -256,8 +269,8 @@ void BM_FarrellProfile(benchmark::State& state) {
   for (auto _ : state) {
     const rabbit::GaitProfile<double> p =
         rabbit::evaluate_parameters<double>(*g.model, g.solve.parameters, o);
+    benchmark::DoNotOptimize(p);
     cost = p.cost_torque_squared;
-    benchmark::DoNotOptimize(cost);
   }
   state.counters["samples"] = o.n_samples;
   state.counters["cost_torque_squared"] = cost;
@@ -285,6 +298,7 @@ void BM_FarrellOptimization(benchmark::State& state) {
   bool converged = false;
   for (auto _ : state) {
     const GaitSolve s = solve_gait(*model, seed);
+    benchmark::DoNotOptimize(s);
     evaluations = s.nlp.evaluations;
     value_only = s.nlp.value_only_evaluations;
     cost = s.values.profile.cost_torque_squared;
@@ -292,7 +306,6 @@ void BM_FarrellOptimization(benchmark::State& state) {
     speed = s.values.profile.speed;
     wall = s.wall_seconds;
     converged = s.nlp.status == stride::analysis::NlpStatus::kConverged;
-    benchmark::DoNotOptimize(cost);
   }
   state.counters["evaluations"] = evaluations;
   state.counters["value_only_evaluations"] = value_only;
@@ -310,7 +323,7 @@ void BM_FarrellStep(benchmark::State& state) {
   hybrid::SimulationResult r;
   for (auto _ : state) {
     r = run_step(sim, g.x0);
-    benchmark::DoNotOptimize(r.final_time);
+    benchmark::DoNotOptimize(r);
   }
   const hybrid::EventRecord& e = impact_of(r);
   state.counters["t_impact"] = e.time;
