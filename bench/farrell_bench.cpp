@@ -30,7 +30,6 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "stride/hybrid/simulator.hpp"
@@ -40,6 +39,7 @@
 #include "stride/models/rabbit/rabbit_walker.hpp"
 #include "stride/models/rabbit/time_scaling.hpp"
 #include "stride/models/rabbit/zero_dynamics.hpp"
+#include "stride/studies/farrell_gait_solve.hpp"
 #include "stride/studies/farrell_verification.hpp"
 
 // benchmark::DoNotOptimize is applied to whole objects (memory operands), never to a double that
@@ -76,11 +76,12 @@ NlpOptions nlp_options() {
   return o;
 }
 
+using GaitSolve = stride::studies::FarrellGaitSolve;
+
 /// The 15-parameter optimization (Farrell Sec. V-B) from `start`.
-auto solve_gait(const rabbit::RabbitModel& model, const Eigen::VectorXd& start) {
-  return rabbit::optimize_farrell_gait(model, gait_options(), nlp_options(), start);
+GaitSolve solve_gait(const rabbit::RabbitModel& model, const Eigen::VectorXd& start) {
+  return stride::studies::optimize_farrell_gait(model, gait_options(), nlp_options(), start);
 }
-using GaitSolve = decltype(solve_gait(std::declval<const rabbit::RabbitModel&>(), Eigen::VectorXd()));
 
 /// An optimized gait with its closed loop.
 struct Gait {
@@ -280,7 +281,7 @@ BENCHMARK(BM_FarrellProfile)->Unit(benchmark::kMicrosecond);
 void BM_FarrellGradient(benchmark::State& state) {
   const Gait& g = no_spring_gait();
   const rabbit::FarrellGaitProblem problem(*g.model, gait_options());
-  stride::analysis::NlpEvaluation out;
+  rabbit::FarrellGaitEvaluation out;
   for (auto _ : state) {
     problem.evaluate(g.solve.parameters, true, out);
     benchmark::DoNotOptimize(out.gradient.data());
