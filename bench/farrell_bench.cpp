@@ -100,8 +100,8 @@ Gait optimize(const Spring& spring) {
   g.spring = spring;
   g.model = std::make_shared<const rabbit::RabbitModel>(
       rabbit::RabbitModel().with_spring(spring.stiffness, spring.offset));
-  // With a spring, from the no-spring optimum (the study's Case 2 warm start): the hand-built seed
-  // stalls with K = 50, q0 = 3.3 (ζ*(0) < max V, eq. (22)) and SLSQP does not recover from it.
+  // With a spring, from the no-spring optimum (the study's Case 2 warm start): from the hand-built
+  // seed, SLSQP ends on a stalling gait with K = 50, q0 = 3.3 (ζ*(0) = 124 < max V = 232, eq. (22)).
   const rabbit::RabbitModel bare;
   g.seed = rabbit::seed_parameters(bare, kSpeed);
   if (spring.stiffness > 0.0) {
