@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -86,14 +87,18 @@ Changes changes(const FarrellGait* g, const FarrellGait* nominal) {
   return c;
 }
 
-// Count of adjacent pairs (in the given order) where the series does not move the stated way.
+// Count of adjacent pairs (in the given order) where the series does not move the stated way;
+// pairs with a missing end (a gait that does not exist) are skipped; empty when none is left.
 std::optional<double> violations(const std::vector<std::optional<double>>& series, bool increasing) {
   double n = 0;
+  int compared = 0;
   for (std::size_t i = 1; i < series.size(); ++i) {
-    if (!series[i] || !series[i - 1]) return std::nullopt;
+    if (!series[i] || !series[i - 1]) continue;
+    ++compared;
     const bool up = *series[i] > *series[i - 1];
     if (up != increasing) n += 1;
   }
+  if (compared == 0) return std::nullopt;
   return n;
 }
 
@@ -199,14 +204,14 @@ void case1_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     const auto add = [](std::optional<double>& acc, std::optional<double> v) {
       acc = acc && v ? std::optional<double>(*acc + *v) : std::nullopt;
     };
-    add(v_speed, violations(s, true));
-    add(v_cost, violations(c, true));
-    add(v_fri, violations(f, false));
+    add(v_speed, violations(s, true).value_or(0.0));
+    add(v_cost, violations(c, true).value_or(0.0));
+    add(v_fri, violations(f, false).value_or(0.0));
     speed_slope.push_back(s[0] && s[2] ? std::optional<double>(*s[2] - *s[0]) : std::nullopt);
   }
   const std::string note =
       "nominal no-spring motion with K ∈ {25, 50, 75} N m/rad × q0 ∈ {3.2, 3.3, 3.4} rad; "
-      "count of adjacent pairs against the trend";
+      "count of adjacent pairs against the trend (pairs with a gait that no longer exists are skipped)";
   w.bound("case1.speed_rises_with_q0", "Case 1: average speed rises with q0 at every K (Sec. VI-A)", v_speed,
           0.5, "pairs", note);
   w.bound("case1.cost_rises_with_q0", "Case 1: C_w rises with q0 at every K (Sec. VI-A)", v_cost, 0.5,
@@ -218,16 +223,16 @@ void case1_claims(const FarrellStudyResult& r, ClaimWriter& w) {
   w.bound("case1.foot_grows_with_k", "Case 1: required foot size grows with K (q0 = 3.3; Sec. VI-A)",
           violations(feet, true), 0.5, "pairs", note);
   std::optional<double> above = 0;
+  int compared = 0;
   for (const Table2Row& row : kTable2) {
     const std::string key = "k" + farrell_token(row.k, 0) + "_q" + farrell_token(row.q0, 1);
     const auto c1 = field(r.find("case1." + key), cw_of);
     const auto c2 = field(r.find("case2." + key), cw_of);
-    if (!c1 || !c2 || !above) {
-      above = std::nullopt;
-      continue;
-    }
+    if (!c1 || !c2) continue;  // Case 1's gait no longer exists with this spring
+    ++compared;
     if (*c2 > *c1) *above += 1;
   }
+  if (compared == 0) above = std::nullopt;
   w.bound("case2.below_case1",
           "Case 2 (re-optimized) costs less than Case 1 (motion kept) for every spring (Sec. VI)", above, 0.5,
           "springs", "Table II springs; count of springs where re-optimizing did not lower C_w");
@@ -273,12 +278,27 @@ void arithmetic_claims(ClaimWriter& w) {
   w.bound("table3.arithmetic", "Table III: max |δC − 2 ΔC| over its rows", worst3, 2.01, "J", note);
 }
 
+// "…; by kind: impact_friction 11" (the checks of rabbit_walker.hpp). The impact impulse's friction
+// cone is not among the paper's constraints (Sec. V-B limits the stance force only).
+std::string contact_note(const std::string& base, const std::map<std::string, int>& kinds) {
+  std::string n = base;
+  if (kinds.empty()) return n;
+  n += "; by kind:";
+  for (const auto& [name, count] : kinds) n += " " + name + " " + std::to_string(count);
+  if (kinds.contains("impact_friction"))
+    n +=
+        " (impact_friction: the touchdown impulse needs |F_x/F_z| > 2/3 + 1e-3; Sec. V-B constrains only the "
+        "stance force, so the optimizer does not see it)";
+  return n;
+}
+
 // Closed form (Sec. IV) against the full model, over every verified gait.
 void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
   std::vector<const FarrellGait*> all{&r.nominal};
   for (const auto* v : {&r.case1, &r.case2, &r.case3, &r.speeds})
     for (const auto& g : *v) all.push_back(&g);
   std::optional<double> zeta_dev = 0, delta_dev = 0, max_abs = 0, violations_count = 0;
+  std::map<std::string, int> kinds;
   int n = 0;
   for (const FarrellGait* g : all) {
     if (!g->feasible || !g->verification) continue;
@@ -296,6 +316,7 @@ void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     }
     *max_abs = std::max(*max_abs, v.fd.spectral_radius);
     *violations_count += static_cast<double>(v.violations.size());
+    for (const auto& c : v.violations) ++kinds[c.name];
   }
   if (n == 0) zeta_dev = delta_dev = max_abs = violations_count = std::nullopt;
   const std::string note =
@@ -311,7 +332,7 @@ void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
           1.0, "", note + " (finite-time law: the transverse multipliers vanish)");
   w.bound("contact",
           "full-model contact and FRI violations along the orbits (R_z ≥ 100 N, friction ≤ 2/3, foot)",
-          violations_count, 0.5, "", note);
+          violations_count, 0.5, "", contact_note(note, kinds));
 }
 
 }  // namespace

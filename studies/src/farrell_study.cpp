@@ -67,18 +67,33 @@ rabbit::FarrellGaitOptions gait_options(const FarrellStudyOptions& o, double spe
 
 // An optimized gait: feasible when SLSQP's point meets every constraint to 10× its tolerance
 // and the orbit exists and is stable (eq. (28)).
+// SLSQP is local and the problem is not convex: every gait is solved from a few starts (a warm
+// start and neutral alternatives, never the paper's optimum) and the cheapest feasible run is kept
+// (optimize_farrell_gait_multistart).
+struct Start {
+  Eigen::VectorXd p;
+  std::string label;
+};
+
 FarrellGait optimized(std::string id, std::string label, const rabbit::RabbitModel& model,
                       const rabbit::FarrellGaitOptions& go, const analysis::NlpOptions& nlp,
-                      const Eigen::VectorXd& start, std::string start_label) {
+                      const std::vector<Start>& starts) {
   const auto t0 = std::chrono::steady_clock::now();
   FarrellGait g;
   g.id = std::move(id);
   g.label = std::move(label);
   g.optimized = true;
-  g.start = std::move(start_label);
   g.spring = {model.params().stiffness, model.params().offset};
   if (go.foot_size > 0) g.foot_limit = go.foot_size;
-  const FarrellGaitSolve r = optimize_farrell_gait(model, go, nlp, start);
+  std::vector<Eigen::VectorXd> points;
+  for (const Start& st : starts) points.push_back(st.p);
+  const FarrellMultistartResult m =
+      optimize_farrell_gait_multistart(model, go, nlp, points, nlp.constraint_tolerance * 10);
+  const FarrellGaitSolve& r = m.best;
+  g.start = starts[static_cast<std::size_t>(m.best_index)].label;
+  if (starts.size() > 1)
+    g.start += ", best of " + std::to_string(starts.size()) + " starts (" + std::to_string(m.evaluations) +
+               " evaluations in all)";
   g.nlp = r.nlp;
   g.parameters = r.parameters;
   g.profile = r.values.profile;
@@ -184,7 +199,7 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
 
   // The nominal gait (no spring) and the standing calibration V_m/K_t (file comment of the header).
   r.nominal = optimized("nominal", "no spring, " + format_rounded(o.speed, 3) + " m/s", bare, go, o.nlp,
-                        rabbit::seed_parameters(bare, o.speed), "hand-built seed");
+                        {{rabbit::seed_parameters(bare, o.speed), "hand-built seed"}});
   const double gamma_sq = r.nominal.profile.standing_squared;
   r.standing_factor = r.nominal.feasible && gamma_sq > 0 ? o.standing_calibration / gamma_sq : 0.0;
   derive(r.nominal, r.standing_factor, o.objective);
@@ -198,9 +213,11 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
 
   // No-spring optima at other speeds (the q_a ranges of Sec. VI).
   for (double v : o.range_speeds) {
-    FarrellGait g = v == o.speed
-                        ? r.nominal
-                        : optimized("", "", bare, gait_options(o, v), o.nlp, warm, "warm from nominal");
+    FarrellGait g =
+        v == o.speed
+            ? r.nominal
+            : optimized("", "", bare, gait_options(o, v), o.nlp,
+                        {{warm, "warm from nominal"}, {rabbit::seed_parameters(bare, v), "hand-built seed"}});
     g.id = "speed.v" + farrell_token(v, 2);
     g.label = "no spring, " + format_rounded(v, 3) + " m/s";
     derive(g, r.standing_factor, o.objective);
@@ -225,8 +242,12 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
   // Case 2: the motion re-optimized for each spring, from the nominal optimum.
   for (const FarrellSpring& s : o.springs) {
     const rabbit::RabbitModel m = bare.with_spring(s.stiffness, s.offset);
-    FarrellGait g = optimized("case2." + spring_key(s), spring_label(s) + ", motion re-optimized", m, go,
-                              o.nlp, warm, "warm from nominal");
+    std::vector<Start> starts{{warm, "warm from nominal"},
+                              {rabbit::seed_parameters(bare, o.speed), "hand-built seed"}};
+    for (const FarrellGait& prev : r.case2)
+      if (prev.feasible) starts.push_back({prev.parameters, "warm from " + prev.label});
+    FarrellGait g =
+        optimized("case2." + spring_key(s), spring_label(s) + ", motion re-optimized", m, go, o.nlp, starts);
     derive(g, r.standing_factor, o.objective);
     verify(g, o);
     r.case2.push_back(std::move(g));
@@ -239,9 +260,15 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
     rabbit::FarrellGaitOptions g3 = go;
     g3.free_spring = true;
     g3.foot_size = l;
-    FarrellGait g =
-        optimized("case3.l" + farrell_token(l * 100, 0), "l_max = " + format_rounded(l * 100, 3) + " cm",
-                  bare, g3, o.nlp, start, start_label);
+    std::vector<Start> starts{{start, start_label}};
+    for (double k : {5.0, 20.0})
+      for (double q0 : {3.6, 4.2, 4.8}) {
+        Eigen::VectorXd p(rabbit::kMaxGaitParameters);
+        p << warm.head(15), k, q0;
+        starts.push_back({p, "nominal with K = " + format_rounded(k, 3) + ", q0 = " + format_rounded(q0, 3)});
+      }
+    FarrellGait g = optimized("case3.l" + farrell_token(l * 100, 0),
+                              "l_max = " + format_rounded(l * 100, 3) + " cm", bare, g3, o.nlp, starts);
     derive(g, r.standing_factor, o.objective);
     verify(g, o);
     if (g.feasible) {

@@ -51,7 +51,13 @@ struct FarrellStudyOptions {
   int n_samples = 101;  ///< samples of s per step (gait_problem.hpp)
   analysis::NlpOptions nlp = default_nlp();
   bool verify = true;  ///< full-model verification of every gait
-  FarrellVerificationOptions verification;
+  /// Full-model settings; Newton to 1e-8 (the map's noise floor at rtol 1e-10 is ~1e-10-1e-9).
+  FarrellVerificationOptions verification = default_verification();
+  static FarrellVerificationOptions default_verification() {
+    FarrellVerificationOptions v;
+    v.newton_tolerance = 1e-8;
+    return v;
+  }
   /// The reading of the cost of walking, optimized and reported as C_w (gait_problem.hpp,
   /// WalkingCost): 0 = eq. (31) as printed, (1/d)∫|Γᵀq̇|dt; 1 = (1/d)∫Σ|Γ_i q̇_i|dt; 2 (default) =
   /// the Joule reading (V_m/K_t)(1/d)∫ΓᵀΓdt with the V_m/K_t calibrated on standing. Sec. V-B
