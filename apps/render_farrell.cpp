@@ -229,7 +229,8 @@ StudyOutput render_farrell_study(const StudyContext& ctx, const studies::Farrell
   case1_table(md, r);
   speeds_table(md, r);
   verification_table(md, r);
-  md << "- data `" << out.figure_base << ".json`\n\n";
+  md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "; data `" << out.figure_base
+     << ".json`\n\n";
   md << figure_markdown(
       out,
       "Farrell reproduction: stance-tibia angle q_a, FRI against the foot and joint torques over "

@@ -293,6 +293,8 @@ FarrellStudyResult run_farrell_study(const FarrellStudyOptions& o) {
     }
   }
   r.claims = farrell_claims(r, o);
+  r.solver_uses.push_back({"full-model verification, ζ map", o.verification.solver.rtol,
+                           o.verification.solver.atol, o.verification.solver.backend, false});
   r.seconds = seconds_since(t0);
   return r;
 }
