@@ -46,19 +46,25 @@ const ParameterSchema<HzdStudyOptions>& hzd_study_schema() {
   return schema;
 }
 
+// The SLSQP settings of a study that optimizes `objective` (a name for the docs).
+static ParameterSchema<analysis::NlpOptions> nlp_schema(const std::string& owner,
+                                                        const std::string& objective) {
+  return ParameterSchema<analysis::NlpOptions>(owner)
+      .count("max_evaluations", &analysis::NlpOptions::max_evaluations, "",
+             "SLSQP model evaluations per solve at most", 1, 1000000)
+      .real("ftol_rel", &analysis::NlpOptions::ftol_rel, "", "SLSQP relative change of " + objective, 0.0,
+            1.0)
+      .real("xtol_rel", &analysis::NlpOptions::xtol_rel, "", "SLSQP relative change of the parameters", 0.0,
+            1.0)
+      .real("constraint_tolerance", &analysis::NlpOptions::constraint_tolerance, "",
+            "allowed violation of each constraint", 0.0, 1.0);
+}
+
 const ParameterSchema<BauerStudyOptions>& bauer_study_schema() {
   static const auto schema = [] {
     const std::string owner = "bauer2016";
     using O = BauerStudyOptions;
-    const auto nlp =
-        ParameterSchema<analysis::NlpOptions>(owner)
-            .count("max_evaluations", &analysis::NlpOptions::max_evaluations, "",
-                   "SLSQP model evaluations per solve at most", 1, 1000000)
-            .real("ftol_rel", &analysis::NlpOptions::ftol_rel, "", "SLSQP relative change of c_T", 0.0, 1.0)
-            .real("xtol_rel", &analysis::NlpOptions::xtol_rel, "", "SLSQP relative change of the parameters",
-                  0.0, 1.0)
-            .real("constraint_tolerance", &analysis::NlpOptions::constraint_tolerance, "",
-                  "allowed violation of each constraint", 0.0, 1.0);
+    const auto nlp = nlp_schema(owner, "c_T");
     const auto verify =
         ParameterSchema<HzdVerificationOptions>(owner)
             .flag("basin", &HzdVerificationOptions::basin, "full-model basin edges of every gait")
@@ -90,15 +96,7 @@ const ParameterSchema<FarrellStudyOptions>& farrell_study_schema() {
   static const auto schema = [] {
     const std::string owner = "farrell";
     using O = FarrellStudyOptions;
-    const auto nlp =
-        ParameterSchema<analysis::NlpOptions>(owner)
-            .count("max_evaluations", &analysis::NlpOptions::max_evaluations, "",
-                   "SLSQP model evaluations per solve at most", 1, 1000000)
-            .real("ftol_rel", &analysis::NlpOptions::ftol_rel, "", "SLSQP relative change of C_w", 0.0, 1.0)
-            .real("xtol_rel", &analysis::NlpOptions::xtol_rel, "", "SLSQP relative change of the parameters",
-                  0.0, 1.0)
-            .real("constraint_tolerance", &analysis::NlpOptions::constraint_tolerance, "",
-                  "allowed violation of each constraint", 0.0, 1.0);
+    const auto nlp = nlp_schema(owner, "C_w");
     return ParameterSchema<O>(owner)
         .real("speed", &O::speed, "m/s", "average speed of Tables II-III (Farrell: 1.25)", kPositive, 10.0)
         .count("n_samples", &O::n_samples, "", "samples of s per step", 11, 100001)
