@@ -45,6 +45,17 @@ std::string multiplier(const FarrellGait& g) {
   return format_rounded(z.real(), 7) + (z.imag() != 0 ? " + " + format_rounded(z.imag(), 3) + "i" : "");
 }
 
+// The zero-dynamics multiplier of the PD-law cross-check (variational) and max |λ_FD − λ_var|.
+std::string smooth(const FarrellGait& g) {
+  if (!g.smooth_verification) return "—";
+  const auto& v = *g.smooth_verification;
+  if (!v.converged) return "no orbit";
+  if (!v.variational || !v.variational->zero_dynamics)
+    return v.variational_reason.empty() ? "—" : v.variational_reason;
+  return format_rounded(v.variational->zero_dynamics->real(), 9) + " / " +
+         format_optional(v.max_multiplier_difference, 2);
+}
+
 nlohmann::json profile_json(const FarrellGait& g) {
   const auto& p = g.profile;
   nlohmann::json j{{"id", g.id}, {"label", g.label}, {"foot_limit", json_number(g.foot_limit)}};
@@ -158,12 +169,14 @@ void speeds_table(std::ostringstream& md, const studies::FarrellStudyResult& r) 
 
 void verification_table(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Full-model verification (12-state closed loop, finite-time law)**\n\n"
-     << "| gait | ζ*(0) eq. (26) [J] | ζ(0) full model [J] | δ² | zero-dynamics multiplier | largest "
+     << "| gait | ζ*(0) eq. (26) [J] | ζ(0) full model [J] | δ² | zero-dynamics multiplier (FD) | PD law: "
+        "variational / "
+        "FD − variational | largest "
         "transverse |λ| | "
         "y → 0 after [s] | speed closed/full [m/s] | eq. (31) printed, closed/full [J/m] | min R_z [N] | max "
         "|R_x/R_z| | l "
         "range "
-        "[cm] | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "[cm] | violations |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<const FarrellGait*> all{&r.nominal};
   for (const auto* v : {&r.case2, &r.case3, &r.speeds, &r.case1})
     for (const FarrellGait& g : *v) all.push_back(&g);
@@ -172,16 +185,17 @@ void verification_table(std::ostringstream& md, const studies::FarrellStudyResul
     const auto& v = *g->verification;
     md << "| " << g->label << " | " << format_rounded(g->zeta_star, 8) << " | ";
     if (!v.converged) {
-      md << "no orbit: " << v.reason << " | | | | | | | | | | |\n";
+      md << "no orbit: " << v.reason << " | | | | | | | | | | | |\n";
       continue;
     }
     const double transverse = v.fd.transverse.empty() ? 0.0 : std::abs(v.fd.transverse.front());
     md << format_rounded(v.zeta0, 8) << " | " << format_rounded(g->delta_sq, 7) << " | " << multiplier(*g)
-       << " | " << format_rounded(transverse, 3) << " | " << format_optional(v.convergence_time, 3) << " | "
-       << format_rounded(g->profile.speed, 5) << " / " << format_rounded(v.speed, 5) << " | "
-       << format_rounded(g->profile.cost_of_walking, 5) << " / " << format_rounded(v.cost_of_walking, 5)
-       << " | " << format_rounded(v.min_normal_force, 4) << " | " << format_rounded(v.max_friction_ratio, 3)
-       << " | " << format_rounded(100 * v.fri_min, 3) << " … " << format_rounded(100 * v.fri_max, 3) << " | "
+       << " | " << smooth(*g) << " | " << format_rounded(transverse, 3) << " | "
+       << format_optional(v.convergence_time, 3) << " | " << format_rounded(g->profile.speed, 5) << " / "
+       << format_rounded(v.speed, 5) << " | " << format_rounded(g->profile.cost_of_walking, 5) << " / "
+       << format_rounded(v.cost_of_walking, 5) << " | " << format_rounded(v.min_normal_force, 4) << " | "
+       << format_rounded(v.max_friction_ratio, 3) << " | " << format_rounded(100 * v.fri_min, 3) << " … "
+       << format_rounded(100 * v.fri_max, 3) << " | "
        << (v.violations.empty()
                ? std::string("none")
                : std::to_string(v.violations.size()) + " (" + v.violations.front().name + ")")

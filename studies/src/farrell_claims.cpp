@@ -319,6 +319,31 @@ void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
     for (const auto& c : v.violations) ++kinds[c.name];
   }
   if (n == 0) zeta_dev = delta_dev = max_abs = violations_count = std::nullopt;
+  // The smooth PD-law cross-check: the zero-dynamics multiplier from the variational equations.
+  std::optional<double> var_dev = 0, method_dev = 0;
+  int nv = 0;
+  for (const FarrellGait* g : all) {
+    if (!g->feasible || !g->smooth_verification) continue;
+    const FarrellVerification& v = *g->smooth_verification;
+    if (!v.converged || !v.variational || !v.variational->zero_dynamics || !v.max_multiplier_difference) {
+      var_dev = method_dev = std::nullopt;
+      break;
+    }
+    ++nv;
+    *var_dev = std::max(*var_dev, std::abs(*v.variational->zero_dynamics - g->delta_sq));
+    *method_dev = std::max(*method_dev, *v.max_multiplier_difference);
+  }
+  if (nv == 0) var_dev = method_dev = std::nullopt;
+  const std::string vnote =
+      "over the " + std::to_string(nv) +
+      " gaits re-verified under a smooth PD law (the zero dynamics do not depend on the "
+      "law); δ² of eq. (23) needs no quadrature";
+  w.bound("theory.delta_sq_variational",
+          "δ² of eq. (28) vs the zero-dynamics multiplier from the variational equations (max |difference|)",
+          var_dev, 1e-6, "", vnote);
+  w.bound("theory.monodromy_methods",
+          "finite differences vs variational equations, all multipliers (max |Δλ|)", method_dev, 1e-4, "",
+          vnote + "; the transverse multipliers are tiny and clustered (badly conditioned)");
   const std::string note =
       "over the " + std::to_string(n) + " gaits verified on the full 12-state closed loop";
   w.bound("theory.zeta_star", "ζ*(0) of eq. (26) vs the full model's fixed point (max relative difference)",
@@ -326,10 +351,15 @@ void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
           note +
               "; the closed form integrates eq. (20) on the study's samples of s, so up to ~1e-5 is "
               "quadrature error");
-  w.bound("theory.delta_sq", "δ² of eq. (28) vs the full model's zero-dynamics multiplier (max |difference|)",
-          delta_dev, 1e-4, "", note + "; closed form on the study's samples of s");
-  w.bound("stable", "every valid gait is stable on the full model: max |λ| over all multipliers", max_abs,
-          1.0, "", note + " (finite-time law: the transverse multipliers vanish)");
+  w.bound(
+      "theory.delta_sq", "δ² of eq. (28) vs the full model's zero-dynamics multiplier (max |difference|)",
+      delta_dev, 1e-4, "",
+      note +
+          "; finite-difference monodromy of the finite-time loop, which is not Lipschitz on the orbit (δ² of "
+          "eq. (23) itself needs no quadrature; see theory.delta_sq_variational for the smooth-law check)");
+  closed form on the study's samples of s"); w.bound(
+      "stable", "every valid gait is stable on the full model: max |λ| over all multipliers", max_abs, 1.0,
+      "", note + " (finite-time law: the transverse multipliers vanish)");
   w.bound("contact",
           "full-model contact and FRI violations along the orbits (R_z ≥ 100 N, friction ≤ 2/3, foot)",
           violations_count, 0.5, "", contact_note(note, kinds));

@@ -147,16 +147,26 @@ rabbit::RabbitWalkerOptions walker_options() {
   return w;
 }
 
-// Full-model verification with the finite-time law of time_scaling.hpp.
+// Full-model verification with the finite-time law of time_scaling.hpp, and the smooth PD-law
+// cross-check (both monodromy methods).
 void verify(FarrellGait& g, const FarrellStudyOptions& o) {
   if (!o.verify || !g.feasible) return;
   const auto t0 = std::chrono::steady_clock::now();
   auto model = std::make_shared<const rabbit::RabbitModel>(
       rabbit::RabbitModel().with_spring(g.spring.stiffness, g.spring.offset));
-  const rabbit::RabbitWalker walker(model, g.reference, rabbit::default_time_scaling_law(), walker_options());
   FarrellVerificationOptions v = o.verification;
   v.sdot_guess = g.profile.s_dot_star;
-  g.verification = verify_farrell_gait(walker, v);
+  {
+    const rabbit::RabbitWalker walker(model, g.reference, rabbit::default_time_scaling_law(),
+                                      walker_options());
+    g.verification = verify_farrell_gait(walker, v);
+  }
+  if (o.smooth_omega > 0) {
+    auto pd = std::make_shared<const models::control::PdLaw>(
+        models::control::PdLaw::second_order(5, o.smooth_omega, 1.0));
+    const rabbit::RabbitWalker walker(model, g.reference, pd, walker_options());
+    g.smooth_verification = verify_farrell_gait(walker, v);
+  }
   g.seconds += seconds_since(t0);
 }
 
@@ -176,6 +186,8 @@ void FarrellStudyOptions::validate() const {
   if (n_samples < 11) fail("n_samples: expected >= 11, got " + std::to_string(n_samples));
   if (nlp.max_evaluations < 1) fail("max_evaluations: expected >= 1");
   if (objective < 0 || objective > 2) fail("objective: expected 0, 1 or 2, got " + std::to_string(objective));
+  if (!(smooth_omega >= 0) || !std::isfinite(smooth_omega))
+    fail("smooth_omega: expected >= 0 rad/s, got " + std::to_string(smooth_omega));
   if (!(standing_calibration > 0)) fail("standing_calibration: expected > 0 J/s");
   FarrellVerificationOptions v = verification;
   v.sdot_guess = 1.0;  // set per gait from eq. (27) by the study

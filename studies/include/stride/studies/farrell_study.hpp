@@ -65,6 +65,8 @@ struct FarrellStudyOptions {
   /// (V_m/K_t)Γ_sᵀΓ_s; eq. (31) as printed lets the joints trade energy for free (its optimum is
   /// ~5-9 J/m, near the impact loss). The printed reading is reported beside it for every gait.
   int objective = 2;
+  /// ω of the smooth PD-law cross-check of every gait [rad/s] (0: none).
+  double smooth_omega = 40.0;
   /// Table II's no-spring standing cost, the calibration of V_m/K_t [J/s].
   double standing_calibration = 563.0;
 
@@ -102,7 +104,11 @@ struct FarrellGait {
   double zeta_star = 0;   ///< ζ*(0), eq. (26) [J]
   double foot_size = 0;   ///< required foot size max |l| (eq. (7)) [m]
   double fri_mean = 0;    ///< time average of l over the step [m]
-  std::optional<FarrellVerification> verification;
+  std::optional<FarrellVerification> verification;  ///< with the paper's finite-time law
+  /// The same reference under a smooth PD law (K_P = ω² I, K_D = 2ω I, ω = smooth_omega), where
+  /// the variational monodromy applies: both methods, and the zero-dynamics multiplier (which does
+  /// not depend on the law) from the variational equations.
+  std::optional<FarrellVerification> smooth_verification;
   double seconds = 0;  ///< wall time of its solve and verification [s]
 };
 
