@@ -357,9 +357,8 @@ void theory_claims(const FarrellStudyResult& r, ClaimWriter& w) {
       note +
           "; finite-difference monodromy of the finite-time loop, which is not Lipschitz on the orbit (δ² of "
           "eq. (23) itself needs no quadrature; see theory.delta_sq_variational for the smooth-law check)");
-  closed form on the study's samples of s"); w.bound(
-      "stable", "every valid gait is stable on the full model: max |λ| over all multipliers", max_abs, 1.0,
-      "", note + " (finite-time law: the transverse multipliers vanish)");
+  w.bound("stable", "every valid gait is stable on the full model: max |λ| over all multipliers", max_abs,
+          1.0, "", note + " (finite-time law: the transverse multipliers vanish)");
   w.bound("contact",
           "full-model contact and FRI violations along the orbits (R_z ≥ 100 N, friction ≤ 2/3, foot)",
           violations_count, 0.5, "", contact_note(note, kinds));
