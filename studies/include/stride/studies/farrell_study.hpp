@@ -114,7 +114,7 @@ struct FarrellGait {
 
 /// Everything the study computed.
 struct FarrellStudyResult {
-  double standing_factor = 0;  ///< V_m/K_t [V A/(N m)²… J/s per (N m)²], calibrated (file comment)
+  double standing_factor = 0;  ///< V_m/K_t [J/s per (N m)²], calibrated on Table II (file comment)
   FarrellGait nominal;         ///< no spring, 1.25 m/s
   std::vector<FarrellGait> case1, case2, case3, speeds;
   /// ζ map of the nominal gait with the K = 50, q0 = 3.3 spring (Case 2): ζ_k(0), the closed-form
