@@ -102,14 +102,16 @@ nlohmann::json figure_data(const studies::FarrellStudyResult& r) {
 
 void table2(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Table II (Case 2: motion re-optimized for each spring), paper | Stride**\n\n"
-     << "| K [N m/rad] | q0 [rad] | C_w [J/m] | C_s [J/s] | δC walk 2 m [J] | δC stand 2 s [J] | δC both [J] "
-        "| SLSQP "
-        "(evals) | δ² | full-model zero-dynamics multiplier | foot size [cm] |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| K [N m/rad] | q0 [rad] | C_w paper [J/m] | C_w Stride | C_s paper [J/s] | C_s Stride | δC walk 2 "
+        "m "
+        "paper [J] | Stride | δC stand 2 s paper [J] | Stride | δC both paper [J] | Stride | SLSQP (evals) | "
+        "δ² | "
+        "full-model zero-dynamics multiplier | foot size [cm] |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const FarrellGait& n = r.nominal;
   md << "| 0 | — | " << pair(r.claims, "farrell.case2.k0.cw", 4) << " | 563 | " << cell(ok(&n, n.cs), 4)
-     << " (calibration) | — | — | — | " << status(n) << " | " << cell(ok(&n, n.delta_sq), 6) << " | "
-     << multiplier(n) << " | " << cell(ok(&n, 100 * n.foot_size), 3) << " |\n";
+     << " (calibration) | — | — | — | — | — | — | " << status(n) << " | " << cell(ok(&n, n.delta_sq), 6)
+     << " | " << multiplier(n) << " | " << cell(ok(&n, 100 * n.foot_size), 3) << " |\n";
   for (const FarrellGait& g : r.case2) {
     const std::string id = "farrell." + g.id;
     md << "| " << format_rounded(g.spring.stiffness, 3) << " | " << format_rounded(g.spring.offset, 3)
@@ -123,10 +125,12 @@ void table2(std::ostringstream& md, const studies::FarrellStudyResult& r) {
 
 void table3(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**Table III (Case 3: spring and motion optimized together), paper | Stride**\n\n"
-     << "| l_max [cm] | K [N m/rad] | q0 [rad] | C_w [J/m] | C_s [J/s] | δC walk [J] | δC stand [J] | δC "
-        "both [J] | "
-        "SLSQP (evals) | δ² | full-model multiplier |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| l_max [cm] | K paper [N m/rad] | K Stride | q0 paper [rad] | q0 Stride | C_w paper [J/m] | C_w "
+        "Stride | "
+        "C_s paper [J/s] | C_s Stride | δC walk paper [J] | Stride | δC stand paper [J] | Stride | δC both "
+        "paper [J] "
+        "| Stride | SLSQP (evals) | δ² | full-model multiplier |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const FarrellGait& g : r.case3) {
     const std::string id = "farrell." + g.id;
     md << "| " << format_optional(g.foot_limit ? std::optional<double>(*g.foot_limit * 100) : std::nullopt, 3)
@@ -155,8 +159,10 @@ void case1_table(std::ostringstream& md, const studies::FarrellStudyResult& r) {
 
 void speeds_table(std::ostringstream& md, const studies::FarrellStudyResult& r) {
   md << "**No-spring optima over speed (q_a ranges of Sec. VI), paper | Stride**\n\n"
-     << "| v [m/s] | min q_a [rad] | max q_a [rad] | C_w [J/m] | step [m] | T [s] | SLSQP (evals) |\n"
-     << "|---|---|---|---|---|---|---|\n";
+     << "| v [m/s] | min q_a paper [rad] | Stride | max q_a paper [rad] | Stride | C_w [J/m] | step [m] | T "
+        "[s] | "
+        "SLSQP (evals) |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (const FarrellGait& g : r.speeds) {
     const std::string id = "farrell.qa." + g.id.substr(std::string("speed.").size());
     md << "| " << g.label.substr(g.label.find(", ") + 2) << " | " << pair(r.claims, id + ".min", 4) << " | "
