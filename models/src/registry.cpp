@@ -124,11 +124,12 @@ ModelInfo walker_info(std::string_view robot, std::string_view title) {
 
 ModelInfo rabbit_farrell_info() {
   using P = rabbit::FarrellWalkerParams;
-  return registered<P>("rabbit.farrell",
-                       "Farrell: RABBIT with massless feet and an ankle spring under time-scaling control on the "
-                       "seed motion (states: q1..q5, qd1..qd5, s, sdot)",
-                       schema_of<P>("rabbit.farrell").include(rabbit::farrell_walker_schema()),
-                       rabbit::make_farrell_walker_instance);
+  return registered<P>(
+      "rabbit.farrell",
+      "Farrell: RABBIT with massless feet and an ankle spring under time-scaling control on the "
+      "seed motion (states: q1..q5, qd1..qd5, s, sdot)",
+      schema_of<P>("rabbit.farrell").include(rabbit::farrell_walker_schema()),
+      rabbit::make_farrell_walker_instance);
 }
 
 ModelInfo slip_passive_info() {

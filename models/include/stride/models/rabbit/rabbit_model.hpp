@@ -63,11 +63,11 @@ struct StandingTorques {
 
 /// Outcome of the rigid impact (eqs. (9)-(11)) at a double-support configuration q⁻.
 struct RabbitImpact {
-  Vec5 q_plus = Vec5::Zero();     ///< E q⁻ (eq. (30))
-  Vec5 qd_plus = Vec5::Zero();    ///< E Δ(q⁻) q̇⁻ (eq. (9))
+  Vec5 q_plus = Vec5::Zero();                         ///< E q⁻ (eq. (30))
+  Vec5 qd_plus = Vec5::Zero();                        ///< E Δ(q⁻) q̇⁻ (eq. (9))
   Eigen::Vector2d impulse = Eigen::Vector2d::Zero();  ///< ground impulse on the new stance foot [N s]
-  double momentum_minus = 0.0;    ///< σ_A⁻ [kg m²/s], about the old stance ankle
-  double momentum_plus = 0.0;     ///< σ_A⁺ [kg m²/s], about the new stance ankle
+  double momentum_minus = 0.0;                        ///< σ_A⁻ [kg m²/s], about the old stance ankle
+  double momentum_plus = 0.0;                         ///< σ_A⁺ [kg m²/s], about the new stance ankle
   double liftoff_velocity = 0.0;  ///< vertical velocity of the old stance ankle after impact [m/s]
 };
 
@@ -140,7 +140,8 @@ class RabbitModel {
   template <class S>
   [[nodiscard]] Vector2S<S> com_bias_acceleration(const VectorS<S>& q, const VectorS<S>& qd) const {
     Vector2S<S> sum = tree_->point_bias_acceleration(q, qd, 0, com_local_[0]) * body_mass_[0];
-    for (int i = 1; i < 5; ++i) sum += tree_->point_bias_acceleration(q, qd, i, com_local_[i]) * body_mass_[i];
+    for (int i = 1; i < 5; ++i)
+      sum += tree_->point_bias_acceleration(q, qd, i, com_local_[i]) * body_mass_[i];
     return sum / mass_;
   }
 

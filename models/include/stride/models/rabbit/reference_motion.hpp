@@ -14,13 +14,13 @@ namespace stride::models::rabbit {
 
 /// Indices into the parameter vector p (size kNumGaitParameters) of Farrell Sec. V-A.
 namespace gait_index {
-inline constexpr int kIntermediate = 0;  ///< q_int, 5 entries [rad]
-inline constexpr int kStepLength = 5;    ///< x_P − x_A [m] (> 0)
-inline constexpr int kHipX = 6;          ///< x_hf, hip abscissa at s = 1 from the stance ankle A [m]
-inline constexpr int kHipZ = 7;          ///< z_hf, hip height at s = 1 [m]
-inline constexpr int kTorso = 8;         ///< q_5f [rad]
-inline constexpr int kFinalVelocity = 9; ///< dq_f/ds, 5 entries [rad]
-inline constexpr int kAlpha = 14;        ///< α (dimensionless, > 0)
+inline constexpr int kIntermediate = 0;   ///< q_int, 5 entries [rad]
+inline constexpr int kStepLength = 5;     ///< x_P − x_A [m] (> 0)
+inline constexpr int kHipX = 6;           ///< x_hf, hip abscissa at s = 1 from the stance ankle A [m]
+inline constexpr int kHipZ = 7;           ///< z_hf, hip height at s = 1 [m]
+inline constexpr int kTorso = 8;          ///< q_5f [rad]
+inline constexpr int kFinalVelocity = 9;  ///< dq_f/ds, 5 entries [rad]
+inline constexpr int kAlpha = 14;         ///< α (dimensionless, > 0)
 }  // namespace gait_index
 inline constexpr int kNumGaitParameters = 15;
 
