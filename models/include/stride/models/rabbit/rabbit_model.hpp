@@ -245,9 +245,8 @@ MatrixS<S> RabbitModel::impact_velocity_map(const VectorS<S>& q) const {
   kkt.topLeftCorner(7, 7) = m;
   kkt.topRightCorner(7, 2) = -j.transpose();
   kkt.bottomLeftCorner(2, 7) = j;
-  for (int r = 0; r < 9; ++r)
-    for (int c = 0; c < 9; ++c)
-      if ((r >= 7 && c >= 7)) kkt(r, c) = q[0] * 0.0;
+  for (int r = 7; r < 9; ++r)  // the zero block as constants with q's derivative size (ad_scalar.hpp)
+    for (int c = 7; c < 9; ++c) kkt(r, c) = q[0] * 0.0;
   MatrixS<S> rhs = MatrixS<S>::Zero(9, 5);
   rhs.topRows(7) = m.rightCols(5);
   for (int r = 7; r < 9; ++r)
