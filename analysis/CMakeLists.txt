@@ -2,6 +2,7 @@ add_library(stride_analysis
   src/basin.cpp
   src/basin_checkpoint.cpp
   src/continuation.cpp
+  src/derivative_free.cpp
   src/kinsol_orbit.cpp
   src/nonlinear_program.cpp
   src/parallel.cpp

@@ -33,6 +33,7 @@ endif()
 stride_add_test_executable(analysis_tests
   analysis/basin_test.cpp
   analysis/continuation_test.cpp
+  analysis/derivative_free_test.cpp
   analysis/nonlinear_program_test.cpp
   analysis/orbit_test.cpp
   analysis/parallel_test.cpp
