@@ -15,6 +15,9 @@ add_library(stride_studies
   src/farrell_claims.cpp
   src/bauer_study.cpp
   src/bauer_claims.cpp
+  src/bauer_structure.cpp
+  src/bauer_structure_checkpoint.cpp
+  src/bauer_structure_table.cpp
   src/visser_vslip.cpp
   src/visser_swing.cpp
   src/visser_sweeps.cpp

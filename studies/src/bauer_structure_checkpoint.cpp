@@ -1,0 +1,153 @@
+#include "bauer_structure_checkpoint.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cinttypes>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace stride::studies::detail {
+namespace {
+
+constexpr std::string_view kMagic = "stride-structure-checkpoint 1 ";
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& why) {
+  throw std::runtime_error("structure checkpoint " + path.string() + ": " + why);
+}
+
+std::string hex64(std::uint64_t h) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
+  return buf;
+}
+
+// "<key> | <numbers>" → key and record; false if malformed.
+bool parse_body(const std::string& body, std::string& key, std::vector<double>& record) {
+  const std::size_t bar = body.find(" | ");
+  if (bar == std::string::npos) return false;
+  key = body.substr(0, bar);
+  std::istringstream in(body.substr(bar + 3));
+  std::string word;
+  record.clear();
+  while (in >> word) {
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0') return false;
+    record.push_back(v);
+  }
+  return !key.empty();
+}
+
+}  // namespace
+
+std::uint64_t structure_fnv1a(std::string_view text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string hex_double(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+StructureCheckpoint::StructureCheckpoint(const std::filesystem::path& path, std::uint64_t hash, bool writer)
+    : path_(path) {
+  const std::string header = std::string(kMagic) + "hash=" + hex64(hash) + "\n";
+  std::string text;
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    if (!std::filesystem::is_regular_file(path, ec)) fail(path, "exists and is not a regular file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(path, "cannot be read");
+    std::ostringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  std::size_t keep = 0;
+  const std::size_t header_end = text.find('\n');
+  if (header_end == std::string::npos) {
+    if (header.compare(0, text.size(), text) != 0)
+      fail(path, "is not a stride structure checkpoint; delete it or choose another file");
+    text.clear();
+  } else {
+    const std::string first = text.substr(0, header_end + 1);
+    if (first.compare(0, kMagic.size(), kMagic) != 0)
+      fail(path, "is not a stride structure checkpoint; delete it or choose another file");
+    if (first != header)
+      fail(path, "belongs to another structure search (" + first.substr(kMagic.size(), 21) +
+                     ", this search has hash=" + hex64(hash) +
+                     "): its resolution, speeds, inner or mesh options differ; delete it or choose another file");
+    keep = header_end + 1;
+    long line_number = 1;
+    while (keep < text.size()) {
+      const std::size_t end = text.find('\n', keep);
+      if (end == std::string::npos) break;  // killed mid-line: dropped
+      ++line_number;
+      const std::string line = text.substr(keep, end - keep);
+      std::string key;
+      std::vector<double> record;
+      const bool ok = line.size() > 17 && line[16] == ' ' &&
+                      hex64(structure_fnv1a(line.substr(17))) == line.substr(0, 16) &&
+                      parse_body(line.substr(17), key, record);
+      if (!ok)
+        fail(path, "line " + std::to_string(line_number) +
+                       " is corrupt or was edited (its checksum or format does not match); the search "
+                       "cannot trust it — delete the file to start afresh");
+      records_[key] = std::move(record);
+      keep = end + 1;
+    }
+  }
+  if (!writer) return;
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail(path, std::string("cannot be opened for writing: ") + std::strerror(errno));
+  if ((keep < text.size() || text.empty()) && ::ftruncate(fd_, static_cast<off_t>(keep)) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    fail(path, "cannot be truncated: " + why);
+  }
+  if (keep == 0 && ::write(fd_, header.data(), header.size()) != static_cast<ssize_t>(header.size())) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    fail(path, "cannot write its header: " + why);
+  }
+}
+
+StructureCheckpoint::~StructureCheckpoint() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+const std::vector<double>* StructureCheckpoint::find(const std::string& key) const {
+  const auto it = records_.find(key);
+  return it == records_.end() ? nullptr : &it->second;
+}
+
+void StructureCheckpoint::append(const std::string& key, const std::vector<double>& record) {
+  records_[key] = record;
+  if (fd_ < 0) return;
+  std::string body = key + " |";
+  for (const double v : record) body += ' ' + hex_double(v);
+  const std::string line = hex64(structure_fnv1a(body)) + ' ' + body + '\n';
+  std::string_view rest = line;
+  while (!rest.empty()) {
+    const ssize_t n = ::write(fd_, rest.data(), rest.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail(path_, std::string("write failed: ") + std::strerror(errno));
+    }
+    rest.remove_prefix(static_cast<std::size_t>(n));
+  }
+  if (::fsync(fd_) != 0) fail(path_, std::string("fsync failed: ") + std::strerror(errno));
+}
+
+}  // namespace stride::studies::detail
