@@ -31,6 +31,8 @@ add_executable(stride_cli
   render_hzd.cpp
   render_swing.cpp
   render_vslip.cpp
+  structure_command.cpp
+  structure_result.cpp
   study_registry.cpp)
 set_target_properties(stride_cli PROPERTIES OUTPUT_NAME stride)
 target_link_libraries(stride_cli PRIVATE Stride::studies tomlplusplus::tomlplusplus

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "help_text.hpp"
 #include "mpi_basin.hpp"
 #include "report.hpp"
+#include "structure_command.hpp"
 
 namespace stride::cli {
 namespace {
@@ -88,6 +90,61 @@ CLI::Option* value_option(CLI::App& app, const std::string& name, const std::str
           },
           doc)
       ->type_name(value_name);
+}
+
+/// An integer in [lo, hi] or a finite positive number, for the options of bauer-structure.
+int parse_int(const std::string& name, const std::string& v, int lo, int hi) {
+  int n = 0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+  if (ec != std::errc() || end != v.data() + v.size() || n < lo || n > hi)
+    throw InputError(name + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                     "], got '" + one_line(v) + "'");
+  return n;
+}
+double parse_positive(const std::string& name, const std::string& v) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (end == v.c_str() || *end != '\0' || !(x > 0) || !std::isfinite(x))
+    throw InputError(name + " must be a positive number, got '" + one_line(v) + "'");
+  return x;
+}
+std::vector<std::string> split_list(const std::string& v) {
+  std::vector<std::string> out;
+  std::stringstream in(v);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// The options of `stride bauer-structure`.
+void structure_options(CLI::App& app, StructureArguments& a) {
+  value_option(app, "--out", "FILE", "result file (default bauer_structure.json)",
+               [&a](const std::string& v) { a.out = v; });
+  value_option(app, "--cases", "ID,...", "Table 3 rows (ID or ID.dJ<d>; default all and ls_ls_lin.dJ8)",
+               [&a](const std::string& v) { a.cases = split_list(v); });
+  value_option(app, "--degree", "N", "Bézier degree of the search (default 6)",
+               [&a](const std::string& v) { a.degree = parse_int("--degree", v, 3, 32); });
+  value_option(app, "--n-theta", "N", "samples of θ of the search (default 101)",
+               [&a](const std::string& v) { a.n_theta = parse_int("--n-theta", v, 3, 100001); });
+  value_option(
+      app, "--max-evaluations", "N", "outer evaluations per search at most (default 400)",
+      [&a](const std::string& v) { a.max_evaluations = parse_int("--max-evaluations", v, 1, 1000000); });
+  value_option(
+      app, "--inner-evaluations", "N", "SLSQP evaluations per inner solve at most (default 300)",
+      [&a](const std::string& v) { a.inner_evaluations = parse_int("--inner-evaluations", v, 1, 1000000); });
+  value_option(app, "--initial-step", "X", "initial mesh (scaled coordinates; default 0.25)",
+               [&a](const std::string& v) { a.initial_step = parse_positive("--initial-step", v); });
+  value_option(app, "--mesh-tolerance", "X", "stop when the mesh is below X (default 1e-5, Table 2)",
+               [&a](const std::string& v) { a.mesh_tolerance = parse_positive("--mesh-tolerance", v); });
+  value_option(app, "--nlopt", "ID,...",
+               "cases also searched by NLopt (default ls_ls_lin; none: no comparison)",
+               [&a](const std::string& v) { a.nlopt_cases = split_list(v); });
+  value_option(app, "--nlopt-method", "NAME", "sbplx (default) or bobyqa",
+               [&a](const std::string& v) { a.nlopt_method = v; });
+  value_option(app, "--threads", "N", "worker threads (per rank under MPI; default all cores, 1 under MPI)",
+               [&a](const std::string& v) { a.threads = parse_int("--threads", v, 0, 1024); });
+  value_option(app, "--checkpoint", "FILE", "record every evaluation in FILE and resume from it",
+               [&a](const std::string& v) { a.checkpoint = v; });
 }
 
 /// --out and --backend, shared by every command that reads a scenario.
@@ -203,6 +260,9 @@ int run_command_line(int argc, const char* const* argv) {
                "(SIGINT, SIGKILL) resumes; a FILE from another run\n(other scenario or options) is refused. "
                "Under MPI: FILE.rank<r>.",
                [&](const std::string& v) { basin_args.checkpoint = v; });
+  StructureArguments structure_args;
+  CLI::App* structure = command("bauer-structure");
+  structure_options(*structure, structure_args);
   CLI::App* continuation = command("continue");
   scenario_options(*continuation, scenario_args, scenarios);
 
@@ -247,6 +307,10 @@ int run_command_line(int argc, const char* const* argv) {
   }
   if (sub == report) return run_report(report_options);
   if (sub == models_command) return command_models();
+  if (sub == structure) {
+    for (int k = 0; k < argc; ++k) structure_args.command_line += (k ? " " : "") + std::string(argv[k]);
+    return command_bauer_structure(structure_args);
+  }
   if (sub == basin) {
     basin_args.scenario = one_scenario(scenarios, "basin");
     return command_basin(basin_args);

@@ -45,8 +45,8 @@ constexpr std::string_view kAnalysisFormat =
   steps = 16                         intervals: steps + 1 orbits
 )~";
 
-const std::array<CommandHelp, 9>& table() {
-  static const std::array<CommandHelp, 9> help{{
+const std::array<CommandHelp, 10>& table() {
+  static const std::array<CommandHelp, 10> help{{
       {"stride", "<command> [options]", "", "Hybrid dynamical systems from the command line.\n",
        "exit codes: 0 success, 1 runtime failure (solver failure, non-finite state, I/O), 2 bad input\n"},
       {"simulate", "simulate SCENARIO.toml [--out DIR] [--backend cvode|odeint]",
@@ -128,6 +128,31 @@ period_doubling | neimark_sacker) and DIR/<name>_continuation.csv, and prints on
 Exit codes: 0 every point converged, 1 the continuation stopped early (files still written), 2 bad input.
 )~",
        kAnalysisFormat},
+      {"bauer-structure",
+       "bauer-structure [--out FILE] [--cases ID,...] [--degree N] [--n-theta N] [--max-evaluations N]\n"
+       "                [--inner-evaluations N] [--initial-step X] [--mesh-tolerance X] [--nlopt ID,...|none]\n"
+       "                [--nlopt-method sbplx|bobyqa] [--threads N] [--checkpoint FILE]",
+       "Bauer2016 structure optimization: coupling parameters of Table 3 by pattern search (JSON)",
+       R"~(Runs Bauer2016's structure optimization (Sec. 3.2, eq. (74)): for each case (a Table 3 row —
+t_lt, t_ls, lt_ls, lt_ls_clutch, lt_lt_lin, lt_lt_nlin, ls_ls_lin, ls_ls_nlin, lt1_ls2_lin,
+lt1_ls2_nlin — optionally with joint damping as ID.dJ<d>, e.g. ls_ls_lin.dJ8; default: every row
+and ls_ls_lin.dJ8) the coupling parameters β minimizing the mean cost of transport over the 10
+speeds 0.4 ... 2.2 m/s, each evaluation running 10 trajectory optimizations (SLSQP, exact
+gradients). Outer method: the paper's pattern search (mesh halved on no improvement down to
+--mesh-tolerance, default 1e-5 as Table 2) and, for the --nlopt cases (default ls_ls_lin),
+NLopt's Sbplx or BOBYQA for comparison. Progress: one line per evaluation on stderr.
+Writes FILE (default bauer_structure.json): provenance (command, commit, date), options, and per
+case the optimum β, its c_T per speed, evaluation counts and the whole search history; the
+report's "Bauer2016 structure" section (scenarios/bauer_structure.toml) reads it.
+--checkpoint FILE records every evaluation (checksummed lines); a killed search (SIGINT,
+SIGKILL) rerun with the same FILE and options resumes and ends at the same optimum. Results are
+identical for any --threads; under `mpirun -np N` (a build with MPI) the inner optimizations are
+spread over the ranks (--threads per rank, default 1) and rank 0 writes FILE.
+Defaults: --degree 6, --n-theta 101 (the search's resolution; the report re-evaluates the found
+β at its own), --inner-evaluations 300, --max-evaluations 400, --initial-step 0.25.
+Exit codes: 0 done, 1 a runtime failure (e.g. no feasible uncoupled gait), 2 bad input.
+)~",
+       ""},
       {"help", "help [COMMAND]", "", "Prints the help of the program or of COMMAND.\n", ""},
   }};
   return help;

@@ -56,9 +56,12 @@ void DerivativeFreeOptions::validate(Eigen::Index n) const {
 
 std::string to_string(DerivativeFreeStatus s) {
   switch (s) {
-    case DerivativeFreeStatus::kConverged: return "converged";
-    case DerivativeFreeStatus::kMaxEvaluations: return "max_evaluations";
-    case DerivativeFreeStatus::kFailure: return "failure";
+    case DerivativeFreeStatus::kConverged:
+      return "converged";
+    case DerivativeFreeStatus::kMaxEvaluations:
+      return "max_evaluations";
+    case DerivativeFreeStatus::kFailure:
+      return "failure";
   }
   return "unknown";
 }

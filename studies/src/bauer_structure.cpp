@@ -195,7 +195,8 @@ std::vector<double> encode(const StructureEvaluation& e) {
   std::vector<double> r{e.ct_mean, e.estat_mean, static_cast<double>(e.inner_evaluations),
                         static_cast<double>(e.ct.size())};
   for (std::size_t s = 0; s < e.ct.size(); ++s) {
-    r.insert(r.end(), {static_cast<double>(e.feasible[s]), e.ct[s], e.estat[s], static_cast<double>(e.p[s].size())});
+    r.insert(r.end(),
+             {static_cast<double>(e.feasible[s]), e.ct[s], e.estat[s], static_cast<double>(e.p[s].size())});
     r.insert(r.end(), e.p[s].data(), e.p[s].data() + e.p[s].size());
   }
   return r;
@@ -234,10 +235,10 @@ std::string point_key(const std::string& case_id, const std::string& method, con
 std::string describe_beta(const StructureTopology& t, const CouplingParameters& b) {
   std::string s;
   for (const StructureParameter p : t.free) {
-    const double v = p == StructureParameter::kStiffness      ? b.stiffness
-                     : p == StructureParameter::kExponent     ? b.exponent
-                     : p == StructureParameter::kRatio        ? b.ratio
-                                                              : b.resting_angle;
+    const double v = p == StructureParameter::kStiffness  ? b.stiffness
+                     : p == StructureParameter::kExponent ? b.exponent
+                     : p == StructureParameter::kRatio    ? b.ratio
+                                                          : b.resting_angle;
     s += (s.empty() ? "" : " ") + to_string(p) + "=" + format_rounded(v, 4);
   }
   return s;
@@ -249,7 +250,13 @@ class CaseObjective {
   CaseObjective(const StructureSearchOptions& o, const StructureTopology& t, const StructureCase& c,
                 const Baseline& base, std::string method, detail::StructureCheckpoint* checkpoint,
                 const StructureTaskRunner& runner)
-      : o_(o), t_(t), c_(c), base_(base), method_(std::move(method)), checkpoint_(checkpoint), runner_(runner) {
+      : o_(o),
+        t_(t),
+        c_(c),
+        base_(base),
+        method_(std::move(method)),
+        checkpoint_(checkpoint),
+        runner_(runner) {
     seeds_ = base.p;
   }
 
@@ -273,7 +280,8 @@ class CaseObjective {
     if (!pending.empty()) {
       const auto seeds = seeds_;
       const auto results = runner_(static_cast<long>(pending.size() * ns), [&](long task) {
-        const std::size_t k = pending[static_cast<std::size_t>(task) / ns], s = static_cast<std::size_t>(task) % ns;
+        const std::size_t k = pending[static_cast<std::size_t>(task) / ns],
+                          s = static_cast<std::size_t>(task) % ns;
         const CouplingSet set = t_.coupling_set(t_.parameters(points[k], t_.paper), c_.joint_damping);
         return inner_solve(o_, set, o_.speeds[s], seeds[s], base_.p[s]);
       });
@@ -288,7 +296,8 @@ class CaseObjective {
           e.ct.push_back(r[1]);
           e.estat.push_back(r[2]);
           e.inner_evaluations += static_cast<int>(r[3]);
-          e.p.emplace_back(Eigen::Map<const Eigen::VectorXd>(r.data() + 4, static_cast<Eigen::Index>(r.size() - 4)));
+          e.p.emplace_back(
+              Eigen::Map<const Eigen::VectorXd>(r.data() + 4, static_cast<Eigen::Index>(r.size() - 4)));
           ct += r[1];
           es += r[2];
         }
@@ -356,19 +365,22 @@ StructureSearchResult run_structure_search(const StructureSearchOptions& options
   const StructureTaskRunner runner = o.runner ? o.runner : thread_task_runner(o.threads);
   std::unique_ptr<detail::StructureCheckpoint> checkpoint;
   if (!o.checkpoint.empty())
-    checkpoint = std::make_unique<detail::StructureCheckpoint>(o.checkpoint, identity_hash(o), o.checkpoint_writer);
+    checkpoint =
+        std::make_unique<detail::StructureCheckpoint>(o.checkpoint, identity_hash(o), o.checkpoint_writer);
   std::map<double, Baseline> baselines;
   StructureSearchResult result;
   for (const StructureCase& c : o.cases) {
     const StructureTopology& t = find_topology(c.topology);
     if (!baselines.count(c.joint_damping)) {
-      if (o.progress) o.progress("uncoupled robot at d_J = " + format_rounded(c.joint_damping, 3) + " (the first seeds)");
+      if (o.progress)
+        o.progress("uncoupled robot at d_J = " + format_rounded(c.joint_damping, 3) + " (the first seeds)");
       baselines[c.joint_damping] = compute_baseline(o, c.joint_damping);
     }
     const Baseline& base = baselines.at(c.joint_damping);
     if (!std::isfinite(base.ct_mean))
-      throw std::runtime_error("structure search: the uncoupled robot has no feasible gait at every speed (d_J = " +
-                               format_rounded(c.joint_damping, 3) + "); no seeds for " + c.id());
+      throw std::runtime_error(
+          "structure search: the uncoupled robot has no feasible gait at every speed (d_J = " +
+          format_rounded(c.joint_damping, 3) + "); no seeds for " + c.id());
     StructureCaseResult cr;
     cr.c = c;
     cr.baseline_ct_mean = base.ct_mean;

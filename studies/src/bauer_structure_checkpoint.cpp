@@ -85,9 +85,10 @@ StructureCheckpoint::StructureCheckpoint(const std::filesystem::path& path, std:
     if (first.compare(0, kMagic.size(), kMagic) != 0)
       fail(path, "is not a stride structure checkpoint; delete it or choose another file");
     if (first != header)
-      fail(path, "belongs to another structure search (" + first.substr(kMagic.size(), 21) +
-                     ", this search has hash=" + hex64(hash) +
-                     "): its resolution, speeds, inner or mesh options differ; delete it or choose another file");
+      fail(path,
+           "belongs to another structure search (" + first.substr(kMagic.size(), 21) +
+               ", this search has hash=" + hex64(hash) +
+               "): its resolution, speeds, inner or mesh options differ; delete it or choose another file");
     keep = header_end + 1;
     long line_number = 1;
     while (keep < text.size()) {

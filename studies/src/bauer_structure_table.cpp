@@ -14,10 +14,14 @@ using P = StructureParameter;
 
 std::string to_string(StructureParameter p) {
   switch (p) {
-    case P::kRestingAngle: return "phi0";
-    case P::kStiffness: return "k";
-    case P::kExponent: return "nu";
-    case P::kRatio: return "i";
+    case P::kRestingAngle:
+      return "phi0";
+    case P::kStiffness:
+      return "k";
+    case P::kExponent:
+      return "nu";
+    case P::kRatio:
+      return "i";
   }
   return "?";
 }
@@ -25,7 +29,8 @@ std::string to_string(StructureParameter p) {
 namespace {
 
 StructureTopology row(std::string id, std::string label, Coupling c, bool nonlinear, std::vector<P> free,
-                      double phi0, double k, double nu, double i, double ct, double saving, std::string reading) {
+                      double phi0, double k, double nu, double i, double ct, double saving,
+                      std::string reading) {
   StructureTopology t;
   t.id = std::move(id);
   t.label = std::move(label);
@@ -77,7 +82,8 @@ const std::vector<StructureTopology>& table3_topologies() {
                     {P::kStiffness, P::kExponent, P::kRatio}, 0, 2740, 1.10, 0.345, 0.01287, 0.803,
                     "printed '0, 2740, 1.10, 0.345, 80.3 %': 0.345 is i; c̄_T = 0.01287 from Sec. 4.2"));
     r.push_back(row("lt1_ls2_lin", "lin. lt1_ls2 (thigh-shank, between the legs)", Coupling::kThighShankCross,
-                    false, {P::kRestingAngle, P::kStiffness, P::kRatio}, -0.183, 1040, 1, 0.678, 0.01527, 0.767,
+                    false, {P::kRestingAngle, P::kStiffness, P::kRatio}, -0.183, 1040, 1, 0.678, 0.01527,
+                    0.767,
                     "printed with one extra cell: '-0.183, 1040, 1, 0.678, 0.01527, 76.7 %' is φ0, k, ν, i, "
                     "c̄_T, saving"));
     r.push_back(row("lt1_ls2_nlin", "nlin. lt1_ls2 (thigh-shank, between the legs)",
@@ -116,7 +122,8 @@ CouplingSet StructureTopology::coupling_set(const CouplingParameters& beta, doub
   return set;
 }
 
-CouplingParameters StructureTopology::parameters(const Eigen::VectorXd& x, const CouplingParameters& base) const {
+CouplingParameters StructureTopology::parameters(const Eigen::VectorXd& x,
+                                                 const CouplingParameters& base) const {
   if (x.size() != static_cast<Eigen::Index>(free.size()))
     throw std::invalid_argument("structure topology " + id + ": expected " + std::to_string(free.size()) +
                                 " coordinates, got " + std::to_string(x.size()));
@@ -125,10 +132,18 @@ CouplingParameters StructureTopology::parameters(const Eigen::VectorXd& x, const
   for (std::size_t j = 0; j < free.size(); ++j) {
     const double v = x(static_cast<Eigen::Index>(j));
     switch (free[j]) {
-      case P::kRestingAngle: p.resting_angle = v; break;
-      case P::kStiffness: p.stiffness = 1000.0 * v; break;
-      case P::kExponent: p.exponent = v; break;
-      case P::kRatio: p.ratio = v; break;
+      case P::kRestingAngle:
+        p.resting_angle = v;
+        break;
+      case P::kStiffness:
+        p.stiffness = 1000.0 * v;
+        break;
+      case P::kExponent:
+        p.exponent = v;
+        break;
+      case P::kRatio:
+        p.ratio = v;
+        break;
     }
   }
   return p;
@@ -139,10 +154,18 @@ Eigen::VectorXd StructureTopology::coordinates(const CouplingParameters& beta) c
   for (std::size_t j = 0; j < free.size(); ++j) {
     double v = 0;
     switch (free[j]) {
-      case P::kRestingAngle: v = beta.resting_angle; break;
-      case P::kStiffness: v = beta.stiffness / 1000.0; break;
-      case P::kExponent: v = beta.exponent; break;
-      case P::kRatio: v = beta.ratio; break;
+      case P::kRestingAngle:
+        v = beta.resting_angle;
+        break;
+      case P::kStiffness:
+        v = beta.stiffness / 1000.0;
+        break;
+      case P::kExponent:
+        v = beta.exponent;
+        break;
+      case P::kRatio:
+        v = beta.ratio;
+        break;
     }
     x(static_cast<Eigen::Index>(j)) = v;
   }
@@ -155,10 +178,22 @@ void StructureTopology::bounds(double neutral_phi0, Eigen::VectorXd& lower, Eige
   upper.resize(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     switch (free[static_cast<std::size_t>(j)]) {
-      case P::kRestingAngle: lower(j) = neutral_phi0 - 1.0; upper(j) = neutral_phi0 + 1.0; break;
-      case P::kStiffness: lower(j) = 0.0; upper(j) = 6.0; break;
-      case P::kExponent: lower(j) = 1.0; upper(j) = 3.0; break;
-      case P::kRatio: lower(j) = 0.0; upper(j) = 1.5; break;
+      case P::kRestingAngle:
+        lower(j) = neutral_phi0 - 1.0;
+        upper(j) = neutral_phi0 + 1.0;
+        break;
+      case P::kStiffness:
+        lower(j) = 0.0;
+        upper(j) = 6.0;
+        break;
+      case P::kExponent:
+        lower(j) = 1.0;
+        upper(j) = 3.0;
+        break;
+      case P::kRatio:
+        lower(j) = 0.0;
+        upper(j) = 1.5;
+        break;
     }
   }
 }

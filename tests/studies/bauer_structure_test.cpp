@@ -32,7 +32,8 @@ TEST(Table3, RowsAreConsistentWithTheUncoupledCostAndTheStatedSavings) {
     EXPECT_DOUBLE_EQ(back.ratio, rows[k].paper.ratio);
   }
   EXPECT_EQ(find_topology("ls_ls_nlin").free.size(), 3u);
-  EXPECT_TRUE(find_topology("lt_ls_clutch").coupling_set(find_topology("lt_ls_clutch").paper).clutch.has_value());
+  EXPECT_TRUE(
+      find_topology("lt_ls_clutch").coupling_set(find_topology("lt_ls_clutch").paper).clutch.has_value());
   EXPECT_THROW(find_topology("ls_ls"), std::invalid_argument);
 }
 
@@ -60,7 +61,8 @@ void expect_same(const StructureSearchResult& a, const StructureSearchResult& b)
   EXPECT_EQ(x.search.value, y.search.value);  // bit for bit
   EXPECT_EQ(x.search.evaluations, y.search.evaluations);
   ASSERT_EQ(x.search.history.size(), y.search.history.size());
-  for (std::size_t k = 0; k < x.search.history.size(); ++k) EXPECT_EQ(x.search.history[k].value, y.search.history[k].value);
+  for (std::size_t k = 0; k < x.search.history.size(); ++k)
+    EXPECT_EQ(x.search.history[k].value, y.search.history[k].value);
 }
 
 TEST(StructureSearch, IsIdenticalForOneAndTwoWorkersAndResumesAfterAKill) {

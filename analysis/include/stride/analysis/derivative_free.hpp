@@ -32,11 +32,11 @@ using BatchObjective = std::function<std::vector<double>(const std::vector<Eigen
 
 /// Stopping rules and the box of a derivative-free search.
 struct DerivativeFreeOptions {
-  Eigen::VectorXd lower, upper;   ///< bounds (n each, finite, lower < upper)
-  double initial_step = 0.25;     ///< Δ0 (pattern search's mesh; NLopt's initial step)
-  double mesh_tolerance = 1e-5;   ///< pattern search stops when Δ < this (To1Mesh, Table 2)
-  double xtol_abs = 1e-5;         ///< NLopt: absolute change of x per coordinate
-  int max_evaluations = 1000;     ///< objective evaluations at most (cache hits not counted)
+  Eigen::VectorXd lower, upper;  ///< bounds (n each, finite, lower < upper)
+  double initial_step = 0.25;    ///< Δ0 (pattern search's mesh; NLopt's initial step)
+  double mesh_tolerance = 1e-5;  ///< pattern search stops when Δ < this (To1Mesh, Table 2)
+  double xtol_abs = 1e-5;        ///< NLopt: absolute change of x per coordinate
+  int max_evaluations = 1000;    ///< objective evaluations at most (cache hits not counted)
   /// \throws std::invalid_argument naming the offending field (n is the start's size).
   void validate(Eigen::Index n) const;
 };
@@ -58,12 +58,12 @@ struct DerivativeFreeEvaluation {
 /// Result of a search: the best point and its value, the evaluations and the history.
 struct DerivativeFreeResult {
   DerivativeFreeStatus status = DerivativeFreeStatus::kFailure;
-  std::string method;   ///< "pattern search", "BOBYQA", "Sbplx"
-  std::string message;  ///< how it stopped (NLopt's return code, the final mesh)
-  Eigen::VectorXd x;    ///< best point found
-  double value = 0;     ///< objective there
-  int evaluations = 0;  ///< objective evaluations (distinct points for pattern search)
-  int iterations = 0;   ///< polls (pattern search) — 0 for NLopt
+  std::string method;     ///< "pattern search", "BOBYQA", "Sbplx"
+  std::string message;    ///< how it stopped (NLopt's return code, the final mesh)
+  Eigen::VectorXd x;      ///< best point found
+  double value = 0;       ///< objective there
+  int evaluations = 0;    ///< objective evaluations (distinct points for pattern search)
+  int iterations = 0;     ///< polls (pattern search) — 0 for NLopt
   double final_step = 0;  ///< pattern search: the mesh Δ when it stopped
   std::vector<DerivativeFreeEvaluation> history;
 };

@@ -47,20 +47,20 @@ struct StructureTopology {
   std::string id;     ///< "t_lt", "t_ls", "lt_ls", "lt_ls_clutch", "lt_lt_lin", "lt_lt_nlin", ...
   std::string label;  ///< "lin. t_lt (within each leg)"
   models::bauer::Coupling coupling = models::bauer::Coupling::kShankShank;
-  bool clutch = false;     ///< the switchable stance-knee spring lt_ls♯ (coupling ignored)
-  bool nonlinear = false;  ///< ν free (Table 3 "nlin.")
-  std::vector<StructureParameter> free;      ///< the search coordinates
-  models::bauer::CouplingParameters paper;   ///< β of Table 3 (as read)
-  double paper_ct_mean = 0;                  ///< c̄_T of Table 3
-  double paper_saving = 0;                   ///< Δc̄_T/c̄_T0 of Table 3 (fraction)
-  std::string reading;                       ///< how the row was read from the garbled text
+  bool clutch = false;                      ///< the switchable stance-knee spring lt_ls♯ (coupling ignored)
+  bool nonlinear = false;                   ///< ν free (Table 3 "nlin.")
+  std::vector<StructureParameter> free;     ///< the search coordinates
+  models::bauer::CouplingParameters paper;  ///< β of Table 3 (as read)
+  double paper_ct_mean = 0;                 ///< c̄_T of Table 3
+  double paper_saving = 0;                  ///< Δc̄_T/c̄_T0 of Table 3 (fraction)
+  std::string reading;                      ///< how the row was read from the garbled text
 
   /// The coupling set of parameters β (the clutch for lt_ls♯) plus joint damping d_J.
   [[nodiscard]] models::bauer::CouplingSet coupling_set(const models::bauer::CouplingParameters& beta,
                                                         double joint_damping = 0) const;
   /// β from search coordinates x (size free.size()); the other fields from `base`.
-  [[nodiscard]] models::bauer::CouplingParameters parameters(const Eigen::VectorXd& x,
-                                                             const models::bauer::CouplingParameters& base) const;
+  [[nodiscard]] models::bauer::CouplingParameters parameters(
+      const Eigen::VectorXd& x, const models::bauer::CouplingParameters& base) const;
   /// The search coordinates of β.
   [[nodiscard]] Eigen::VectorXd coordinates(const models::bauer::CouplingParameters& beta) const;
   /// The search box: φ0 within ±1 rad of `neutral_phi0`, k ∈ [0, 6] kN m/rad, ν ∈ [1, 3],
@@ -85,8 +85,8 @@ StructureTaskRunner thread_task_runner(int threads);
 
 /// One search: a topology at a joint damping.
 struct StructureCase {
-  std::string topology;      ///< a table3_topologies() id
-  double joint_damping = 0;  ///< d_J [N m s/rad] (Sec. 4.3: 8)
+  std::string topology;                  ///< a table3_topologies() id
+  double joint_damping = 0;              ///< d_J [N m s/rad] (Sec. 4.3: 8)
   [[nodiscard]] std::string id() const;  ///< "ls_ls_lin", or "ls_ls_lin.dJ8" with damping
 };
 
@@ -98,9 +98,9 @@ struct StructureSearchOptions {
   int degree = 6;                    ///< n_α of the search (the report re-evaluates at its own)
   int n_theta = 101;                 ///< n_θ of the search
   analysis::NlpOptions nlp = default_nlp();
-  double initial_step = 0.25;        ///< Δ0 in the scaled coordinates
-  double mesh_tolerance = 1e-5;      ///< To1Mesh (Table 2)
-  int max_evaluations = 400;         ///< outer evaluations per search at most
+  double initial_step = 0.25;    ///< Δ0 in the scaled coordinates
+  double mesh_tolerance = 1e-5;  ///< To1Mesh (Table 2)
+  int max_evaluations = 400;     ///< outer evaluations per search at most
   /// Cases also searched by NLopt for comparison (ids as StructureCase::id()).
   std::vector<std::string> nlopt_cases = {"ls_ls_lin"};
   analysis::NloptMethod nlopt_method = analysis::NloptMethod::kSbplx;
@@ -115,18 +115,18 @@ struct StructureSearchOptions {
 
 /// One outer evaluation: c̄_T at β and the 10 inner optima.
 struct StructureEvaluation {
-  Eigen::VectorXd x;                 ///< search coordinates
+  Eigen::VectorXd x;                   ///< search coordinates
   double ct_mean = 0, estat_mean = 0;  ///< +inf when an inner solve has no feasible gait
-  std::vector<double> ct, estat;     ///< per speed
-  std::vector<char> feasible;        ///< per speed
-  std::vector<Eigen::VectorXd> p;    ///< inner optima per speed (GaitProblem parameters)
-  int inner_evaluations = 0;         ///< SLSQP model evaluations of the 10 solves
+  std::vector<double> ct, estat;       ///< per speed
+  std::vector<char> feasible;          ///< per speed
+  std::vector<Eigen::VectorXd> p;      ///< inner optima per speed (GaitProblem parameters)
+  int inner_evaluations = 0;           ///< SLSQP model evaluations of the 10 solves
   bool from_checkpoint = false;
 };
 
 /// The outcome of one method on one case.
 struct StructureOptimum {
-  analysis::DerivativeFreeResult search;  ///< the outer run (its history: every evaluation)
+  analysis::DerivativeFreeResult search;   ///< the outer run (its history: every evaluation)
   models::bauer::CouplingParameters beta;  ///< β at the optimum
   StructureEvaluation at;                  ///< the optimum's evaluation
 };
