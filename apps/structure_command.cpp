@@ -140,11 +140,11 @@ studies::StructureTaskRunner mpi_structure_runner(int rank, int size, int thread
 #endif
 
 int finish(const StructureArguments& a, const studies::StructureSearchOptions& o,
-           const studies::StructureSearchResult& r, int ranks) {
+           const studies::StructureSearchResult& r, int ranks, const std::string& commit, const std::string& date) {
   StructureProvenance p;
   p.command = a.command_line;
-  p.commit = source_commit();
-  p.date = utc_now();
+  p.commit = commit;  // taken at the start: the source tree may change while a search runs
+  p.date = date;
   p.ranks = ranks;
   p.threads = o.threads;
   p.seconds = r.seconds;
@@ -164,6 +164,7 @@ int finish(const StructureArguments& a, const studies::StructureSearchOptions& o
 int command_bauer_structure(const StructureArguments& args) {
   studies::StructureSearchOptions o = search_options(args);
   check_writable(args.out);
+  const std::string commit = source_commit(), date = utc_now();
   const bool mpi = launched_by_mpirun();
   if (!mpi) {
     o.progress = [](const std::string& line) { std::cerr << line << "\n" << std::flush; };
@@ -173,7 +174,7 @@ int command_bauer_structure(const StructureArguments& args) {
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
     }
-    return finish(args, o, r, 1);
+    return finish(args, o, r, 1, commit, date);
   }
 #ifndef STRIDE_WITH_MPI
   if (!secondary_rank())
@@ -200,7 +201,7 @@ int command_bauer_structure(const StructureArguments& args) {
     error = e.what();
   }
   if (const int c = session.agree(code, error)) return c;
-  if (session.rank() == 0) return finish(args, o, r, session.size());
+  if (session.rank() == 0) return finish(args, o, r, session.size(), commit, date);
   return kExitOk;
 #endif
 }
