@@ -27,6 +27,7 @@ add_executable(stride_cli
   stability.cpp
   study.cpp
   render_bauer.cpp
+  render_bauer_structure.cpp
   render_farrell.cpp
   render_hzd.cpp
   render_swing.cpp
@@ -62,7 +63,7 @@ target_compile_definitions(stride_cli PRIVATE
 
 install(TARGETS stride_cli RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/stride
-        FILES_MATCHING PATTERN "*.toml")
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.json")
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/render_report.py ${PROJECT_SOURCE_DIR}/scripts/plot_basin.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/stride/scripts)
 

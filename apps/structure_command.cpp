@@ -140,7 +140,8 @@ studies::StructureTaskRunner mpi_structure_runner(int rank, int size, int thread
 #endif
 
 int finish(const StructureArguments& a, const studies::StructureSearchOptions& o,
-           const studies::StructureSearchResult& r, int ranks, const std::string& commit, const std::string& date) {
+           const studies::StructureSearchResult& r, int ranks, const std::string& commit,
+           const std::string& date) {
   StructureProvenance p;
   p.command = a.command_line;
   p.commit = commit;  // taken at the start: the source tree may change while a search runs

@@ -12,7 +12,8 @@ namespace stride::cli {
 
 const std::vector<StudyInfo>& study_registry() {
   static const std::vector<StudyInfo> registry = [] {
-    std::vector<StudyInfo> r{bauer_study_info(), farrell_study_info(), hzd_study_info(), visser_study_info()};
+    std::vector<StudyInfo> r{bauer_study_info(), bauer_structure_study_info(), farrell_study_info(),
+                             hzd_study_info(), visser_study_info()};
     std::sort(r.begin(), r.end(), [](const StudyInfo& a, const StudyInfo& b) { return a.name < b.name; });
     return r;
   }();

@@ -16,6 +16,7 @@
 #include "claims.hpp"
 #include "run.hpp"
 #include "stride/models/parameters.hpp"
+#include "stride/studies/bauer_structure_study.hpp"
 #include "stride/studies/bauer_study.hpp"
 #include "stride/studies/farrell_study.hpp"
 #include "stride/studies/hzd_study.hpp"
@@ -97,6 +98,11 @@ StudyOutput run_study(const StudyContext& context);
 StudyInfo hzd_study_info();
 StudyInfo bauer_study_info();
 StudyInfo farrell_study_info();
+/// The Bauer2016 structure section (Table 3, Sec. 4.3) and its renderer (render_bauer_structure.cpp).
+StudyInfo bauer_structure_study_info();
+StudyOutput render_bauer_structure_study(const StudyContext& ctx,
+                                         const studies::BauerStructureStudyOptions& options,
+                                         const studies::BauerStructureStudyResult& result);
 StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStudyOptions& options,
                                const studies::BauerStudyResult& result);
 StudyOutput render_farrell_study(const StudyContext& ctx, const studies::FarrellStudyOptions& options,

@@ -5,6 +5,7 @@
 #include "stride/models/slip/slip_registry.hpp"
 #include "stride/studies/study_options.hpp"
 #include "stride/studies/text.hpp"
+#include "structure_result.hpp"
 #include "study.hpp"
 
 namespace stride::cli {
@@ -77,6 +78,29 @@ StudyInfo bauer_study_info() {
     o.scenario = sc.name;
     o.verification.solver = sc.options;
     StudyOutput out = render_bauer_study(ctx, o, studies::run_bauer_study(o));
+    out.summary += ", " + seconds_since(start);
+    return out;
+  };
+  return info;
+}
+
+StudyInfo bauer_structure_study_info() {
+  StudyInfo info = describe(
+      "bauer2016_structure",
+      "Bauer2016 structure: every coupling topology of Table 3 at the beta of the committed structure search "
+      "(results/bauer_structure.json) and at the paper's beta, joint damping (Sec. 4.3)",
+      "hzd.bauer", [](std::string_view model) { return model == "hzd.bauer"; },
+      studies::bauer_structure_study_schema());
+  info.run = [](const StudyContext& ctx, const models::ParameterSet& values) {
+    const auto start = std::chrono::steady_clock::now();
+    const Scenario& sc = ctx.run.scenario;
+    studies::BauerStructureStudyOptions o = studies::bauer_structure_study_schema().read(values);
+    o.scenario = sc.name;
+    // The committed result of `stride bauer-structure`, beside the scenario file.
+    const std::filesystem::path file = sc.path.parent_path() / "results" / "bauer_structure.json";
+    o.record = read_structure_result(file);
+    o.record_path = "scenarios/results/bauer_structure.json";
+    StudyOutput out = render_bauer_structure_study(ctx, o, studies::run_bauer_structure_study(o));
     out.summary += ", " + seconds_since(start);
     return out;
   };

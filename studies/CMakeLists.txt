@@ -16,6 +16,7 @@ add_library(stride_studies
   src/bauer_study.cpp
   src/bauer_claims.cpp
   src/bauer_structure.cpp
+  src/bauer_structure_study.cpp
   src/bauer_structure_checkpoint.cpp
   src/bauer_structure_table.cpp
   src/visser_vslip.cpp

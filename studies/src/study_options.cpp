@@ -92,6 +92,22 @@ const ParameterSchema<BauerStudyOptions>& bauer_study_schema() {
   return schema;
 }
 
+const ParameterSchema<BauerStructureStudyOptions>& bauer_structure_study_schema() {
+  static const auto schema = [] {
+    const std::string owner = "bauer2016_structure";
+    using O = BauerStructureStudyOptions;
+    return ParameterSchema<O>(owner)
+        .count("degree", &O::degree, "", "Bézier degree n_α of this run's re-evaluation (Table 1: 21)", 3, 32)
+        .count("n_theta", &O::n_theta, "", "samples of θ of this run's re-evaluation (Table 2: 401)", 3,
+               100001)
+        .flag("paper_beta", &O::paper_beta, "also evaluate Table 3's β in our inner loop")
+        .flag("combination", &O::combination, "the Sec. 4.2 combination check (ls_ls + lt1_ls2 + lt_lt)")
+        .count("threads", &O::threads, "", "worker threads (0: all cores)", 0, 1024)
+        .include(&O::nlp, nlp_schema(owner, "c_T"));
+  }();
+  return schema;
+}
+
 const ParameterSchema<FarrellStudyOptions>& farrell_study_schema() {
   static const auto schema = [] {
     const std::string owner = "farrell";

@@ -56,8 +56,10 @@ struct BauerStructureStudyOptions {
   bool paper_beta = true;   ///< also evaluate Table 3's β
   bool combination = true;  ///< the Sec. 4.2 combination check
   int threads = 0;
+  /// validate_settings() and the record (cases, β). \throws std::invalid_argument.
   void validate() const;
-  void validate_settings() const { validate(); }
+  /// The scalar options only (the scenario's [study] table, before the record is read).
+  void validate_settings() const;
 };
 
 /// One row of the section: a case at our β (and the paper's β).

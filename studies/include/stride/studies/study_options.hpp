@@ -6,6 +6,7 @@
 /// <name>_atol (0: the scenario's [solver]).
 
 #include "stride/models/parameters.hpp"
+#include "stride/studies/bauer_structure_study.hpp"
 #include "stride/studies/bauer_study.hpp"
 #include "stride/studies/farrell_study.hpp"
 #include "stride/studies/hzd_study.hpp"
@@ -21,6 +22,10 @@ const models::ParameterSchema<HzdStudyOptions>& hzd_study_schema();
 /// constraint_tolerance, cross_starts, verify, max_speed_halvings, gain_omega, gain_periods, basin,
 /// basin_steps, edge_tolerance, threads.
 const models::ParameterSchema<BauerStudyOptions>& bauer_study_schema();
+
+/// [study] name = "bauer2016_structure": degree, n_theta, paper_beta, combination, threads,
+/// max_evaluations, ftol_rel, xtol_rel, constraint_tolerance.
+const models::ParameterSchema<BauerStructureStudyOptions>& bauer_structure_study_schema();
 
 /// [study] name = "farrell": speed, n_samples, case1_grid, verify, standing_calibration,
 /// max_evaluations, ftol_rel, xtol_rel, constraint_tolerance.

@@ -1,0 +1,244 @@
+// The "Bauer2016 structure" section of the report: Table 3 and Sec. 4.3 re-evaluated at the β of
+// a committed structure search (bauer_structure_study.hpp).
+#include "stride/studies/bauer_structure_study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "stride/analysis/parallel.hpp"
+#include "stride/studies/text.hpp"
+
+namespace stride::studies {
+
+using models::bauer::CouplingParameters;
+using models::bauer::CouplingSet;
+
+const StructureRecordCase* StructureRecord::find(const std::string& case_id) const {
+  for (const auto& c : cases)
+    if (c.c.id() == case_id) return &c;
+  return nullptr;
+}
+
+const BauerConfigurationResult* BauerStructureStudyResult::baseline(double joint_damping) const {
+  const std::string id = joint_damping == 0.0 ? "noec" : StructureCase{"noec", joint_damping}.id();
+  for (const auto& b : baselines)
+    if (b.configuration.id == id) return &b;
+  return nullptr;
+}
+
+void BauerStructureStudyOptions::validate() const {
+  validate_settings();
+  if (record.cases.empty())
+    throw std::invalid_argument("bauer structure study: the structure record has no cases");
+  for (const auto& c : record.cases) {
+    find_topology(c.c.topology);
+    c.beta.validate();
+  }
+}
+
+void BauerStructureStudyOptions::validate_settings() const {
+  models::bauer::GaitProblemSpec spec;
+  spec.degree = degree;
+  spec.n_theta = n_theta;
+  spec.validate();
+  nlp.validate();
+  analysis::resolve_threads(threads);
+}
+
+namespace {
+
+std::string beta_text(const StructureTopology& t, const CouplingParameters& b) {
+  std::string s;
+  for (const StructureParameter p : t.free) {
+    const double v = p == StructureParameter::kStiffness  ? b.stiffness
+                     : p == StructureParameter::kExponent ? b.exponent
+                     : p == StructureParameter::kRatio    ? b.ratio
+                                                          : b.resting_angle;
+    s += (s.empty() ? "" : ", ") + to_string(p) + " = " + format_rounded(v, 4);
+  }
+  return s;
+}
+
+double parameter_value(StructureParameter p, const CouplingParameters& b) {
+  switch (p) {
+    case StructureParameter::kRestingAngle:
+      return b.resting_angle;
+    case StructureParameter::kStiffness:
+      return b.stiffness;
+    case StructureParameter::kExponent:
+      return b.exponent;
+    case StructureParameter::kRatio:
+      return b.ratio;
+  }
+  return 0;
+}
+
+std::optional<double> saving(const BauerConfigurationResult* base, const BauerConfigurationResult& c) {
+  if (!base || !base->ct_mean || !c.ct_mean) return std::nullopt;
+  return 1.0 - *c.ct_mean / *base->ct_mean;
+}
+
+void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& r) {
+  const std::string sc = o.scenario;
+  const std::string res = "n_α = " + std::to_string(o.degree) + ", n_θ = " + std::to_string(o.n_theta);
+  const std::string searched = "β from the committed structure search (" + o.record_path +
+                               ", n_α = " + std::to_string(o.record.degree) +
+                               ", n_θ = " + std::to_string(o.record.n_theta) + ", commit " +
+                               o.record.commit.substr(0, 12) + ", " + o.record.date +
+                               "), c̄_T recomputed in this run at " + res;
+  const BauerConfigurationResult* b0 = r.baseline(0.0);
+  r.claims.push_back(make_claim("bauer.table3.noec.ct_mean", sc, "c̄_T without coupling (Table 3, first row)",
+                                kTable3UncoupledCt, b0 ? b0->ct_mean : std::nullopt, "", 0.15,
+                                "uncoupled optima recomputed in this run at " + res));
+  for (const StructureRow& row : r.rows) {
+    if (row.record.c.joint_damping != 0.0) continue;
+    const StructureTopology& t = *row.topology;
+    const std::string id = "bauer.table3." + t.id;
+    std::string note = searched + "; β = " + beta_text(t, row.record.beta) + " after " +
+                       std::to_string(row.record.evaluations) + " outer evaluations (" + row.record.status +
+                       "); Table 3 row read " + t.reading;
+    if (!row.ours.ct_mean) note += "; an inner optimization found no feasible gait at some speed";
+    r.claims.push_back(make_claim(id + ".ct_mean", sc, "c̄_T with " + t.label + " (Table 3)", t.paper_ct_mean,
+                                  row.ours.ct_mean, "", 0.15, note));
+    r.claims.push_back(make_claim(id + ".saving", sc, "saving Δc̄_T/c̄_T0 of " + t.label + " (Table 3)",
+                                  t.paper_saving, saving(b0, row.ours), "", 0.05,
+                                  "1 − c̄_T/c̄_T0, both recomputed in this run at " + res));
+    if (row.paper) {
+      r.claims.push_back(make_claim(
+          id + ".ct_mean_paper_beta", sc, "c̄_T of our inner loop at Table 3's β of " + t.label,
+          t.paper_ct_mean, row.paper->ct_mean, "", 0.15,
+          "Table 3's β (" + beta_text(t, t.paper) + ") in this run's inner loop at " + res +
+              (row.paper->ct_mean && row.ours.ct_mean
+                   ? "; ours/paper β: " + format_rounded(*row.ours.ct_mean / *row.paper->ct_mean, 4)
+                   : std::string())));
+    }
+    for (const StructureParameter p : t.free) {
+      const double paper = parameter_value(p, t.paper), ours = parameter_value(p, row.record.beta);
+      // Resting angles are compared on an absolute scale of 1 rad (their values lie near 0 or π).
+      const bool angle = p == StructureParameter::kRestingAngle;
+      r.claims.push_back(make_claim(
+          id + "." + to_string(p), sc, to_string(p) + " of " + t.label + " (Table 3)", paper, ours,
+          p == StructureParameter::kStiffness ? "N m/rad^ν"
+          : angle                             ? "rad"
+                                              : "",
+          angle ? 0.1 / std::abs(paper) : 0.2,
+          "the structure search's optimum (" + o.record_path + ")" + (angle ? "; tolerance 0.1 rad" : "")));
+    }
+  }
+  if (r.pair && r.triple) {
+    std::optional<double> gain;
+    if (r.pair->ct_mean && r.triple->ct_mean) gain = 1.0 - *r.triple->ct_mean / *r.pair->ct_mean;
+    r.claims.push_back(bound_claim(
+        "bauer.table3.combination_gain", sc,
+        "Sec. 4.2: adding the thigh coupling lt_lt to ls_ls + lt1_ls2 lowers c̄_T by less than 2 %", gain,
+        0.02, "",
+        "each coupling at its own optimum β (not re-optimized together); c̄_T(ls_ls + lt1_ls2) = " +
+            (r.pair->ct_mean ? format_rounded(*r.pair->ct_mean, 5) : std::string("—")) + ", with lt_lt " +
+            (r.triple->ct_mean ? format_rounded(*r.triple->ct_mean, 5) : std::string("—"))));
+  }
+  // Sec. 4.3: ls_ls re-optimized with d_J = 8 N m s/rad.
+  const StructureRow* damped = nullptr;
+  const StructureRow* undamped = nullptr;
+  for (const StructureRow& row : r.rows) {
+    if (row.record.c.topology != "ls_ls_lin") continue;
+    (row.record.c.joint_damping > 0 ? damped : undamped) = &row;
+  }
+  if (damped) {
+    const BauerConfigurationResult* b8 = r.baseline(damped->record.c.joint_damping);
+    const std::string note =
+        searched + "; β with damping = " + beta_text(*damped->topology, damped->record.beta);
+    r.claims.push_back(
+        make_claim("bauer.damping.ct_saving", sc,
+                   "mean saving of c̄_T by ls_ls with joint damping d_J = 8 N m s/rad (Sec. 4.3)", 0.470,
+                   saving(b8, damped->ours), "", 0.1, note));
+    std::optional<double> es;
+    if (b8 && b8->estat_mean && damped->ours.estat_mean)
+      es = 1.0 - *damped->ours.estat_mean / *b8->estat_mean;
+    r.claims.push_back(make_claim("bauer.damping.estat_saving", sc,
+                                  "mean saving of ē_stat by ls_ls with d_J = 8 N m s/rad (Sec. 4.3)", 0.815,
+                                  es, "", 0.1, note));
+    std::optional<double> ratio;
+    if (undamped && b0 && b8 && b0->ct_mean && b8->ct_mean && undamped->ours.ct_mean && damped->ours.ct_mean)
+      ratio = (*b8->ct_mean - *damped->ours.ct_mean) / (*b0->ct_mean - *undamped->ours.ct_mean);
+    r.claims.push_back(make_claim(
+        "bauer.damping.abs_saving_ratio", sc,
+        "absolute saving Δc̄_T with d_J = 8 over the one without damping (Figs. 23–24: about the same)", 1.0,
+        ratio, "", 0.2,
+        "the paper states 'depends only weakly on the joint damping'; read as a ratio of 1 ± 0.2"));
+  }
+}
+
+}  // namespace
+
+BauerStructureStudyResult run_bauer_structure_study(const BauerStructureStudyOptions& o) {
+  o.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  BauerStudyOptions b;
+  b.scenario = o.scenario;
+  b.degree = o.degree;
+  b.n_theta = o.n_theta;
+  b.nlp = o.nlp;
+  b.verify = false;
+  b.threads = o.threads;
+  b.speeds.clear();
+  for (int k = 0; k < 10; ++k) b.speeds.push_back(0.4 + 0.2 * k);
+  b.configurations.clear();
+  // Baselines at every damping of the record, then ours and the paper's β per case.
+  std::vector<double> dampings{0.0};
+  for (const auto& c : o.record.cases)
+    if (std::find(dampings.begin(), dampings.end(), c.c.joint_damping) == dampings.end())
+      dampings.push_back(c.c.joint_damping);
+  for (const double d : dampings) {
+    BauerConfiguration c{d == 0.0 ? "noec" : StructureCase{"noec", d}.id(), "without coupling", {}};
+    c.couplings.joint_damping = d;
+    b.configurations.push_back(c);
+  }
+  for (const auto& rc : o.record.cases) {
+    const StructureTopology& t = find_topology(rc.c.topology);
+    b.configurations.push_back(
+        {rc.c.id(), t.label + " at our β", t.coupling_set(rc.beta, rc.c.joint_damping)});
+    if (o.paper_beta && rc.c.joint_damping == 0.0)
+      b.configurations.push_back(
+          {rc.c.id() + ".paper", t.label + " at Table 3's β", t.coupling_set(t.paper)});
+  }
+  const StructureRecordCase* lsls = o.record.find("ls_ls_lin");
+  const StructureRecordCase* cross = o.record.find("lt1_ls2_lin");
+  const StructureRecordCase* thighs = o.record.find("lt_lt_lin");
+  const bool combination = o.combination && lsls && cross && thighs;
+  if (combination) {
+    CouplingSet pair = find_topology("ls_ls_lin").coupling_set(lsls->beta);
+    pair.couplings.push_back(find_topology("lt1_ls2_lin").coupling_set(cross->beta).couplings.front());
+    CouplingSet triple = pair;
+    triple.couplings.push_back(find_topology("lt_lt_lin").coupling_set(thighs->beta).couplings.front());
+    b.configurations.push_back({"pair", "ls_ls + lt1_ls2 (each at our β)", pair});
+    b.configurations.push_back({"triple", "ls_ls + lt1_ls2 + lt_lt (each at our β)", triple});
+  }
+  BauerStudyResult all = run_bauer_study(b);
+  BauerStructureStudyResult r;
+  auto take = [&all](const std::string& id) -> BauerConfigurationResult {
+    const BauerConfigurationResult* c = all.find(id);
+    if (!c) throw std::logic_error("bauer structure study: configuration " + id + " missing");
+    return *c;
+  };
+  for (const double d : dampings)
+    r.baselines.push_back(take(d == 0.0 ? "noec" : StructureCase{"noec", d}.id()));
+  for (const auto& rc : o.record.cases) {
+    StructureRow row;
+    row.record = rc;
+    row.topology = &find_topology(rc.c.topology);
+    row.ours = take(rc.c.id());
+    if (o.paper_beta && rc.c.joint_damping == 0.0) row.paper = take(rc.c.id() + ".paper");
+    r.rows.push_back(std::move(row));
+  }
+  if (combination) {
+    r.pair = take("pair");
+    r.triple = take("triple");
+  }
+  add_claims(o, r);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace stride::studies
