@@ -174,6 +174,8 @@ int command_bauer_structure(const StructureArguments& args) {
       r = studies::run_structure_search(o);
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
+    } catch (const std::runtime_error& e) {  // a checkpoint of another search, no feasible seed, I/O
+      throw RuntimeFailure(e.what());
     }
     return finish(args, o, r, 1, commit, date);
   }

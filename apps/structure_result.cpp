@@ -71,6 +71,7 @@ void write_structure_result(const std::filesystem::path& path, const studies::St
                   {"start", start},
                   {"baseline_ct_mean", c.baseline_ct_mean},
                   {"resumed_evaluations", c.resumed},
+                  {"start_evaluation_seconds", c.start_seconds},
                   {"pattern", optimum_json(c.pattern)}};
     if (c.nlopt) entry["nlopt"] = optimum_json(*c.nlopt);
     cases.push_back(entry);

@@ -38,3 +38,14 @@ endforeach()
 # by bench/run_farrell_peer.sh): its own self-test (energy, eq. (4), impact, finite-time law).
 add_test(NAME rabbit_peer COMMAND ${STRIDE_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rabbit_peer_test.py)
 set_tests_properties(rabbit_peer PROPERTIES TIMEOUT 300 LABELS python SKIP_RETURN_CODE 77)
+
+# `stride bauer-structure` (structure_cli_test.py): a short search killed with SIGKILL and
+# resumed equals the uninterrupted one; 2 threads and 2 MPI ranks give the same result (mpi:
+# exit 77 = skipped without mpirun or MPI support); bad arguments.
+set(structure_cli_test ${CMAKE_CURRENT_SOURCE_DIR}/structure_cli_test.py)
+foreach(check kill mpi errors)
+  add_test(NAME stride_cli.structure_${check}
+           COMMAND ${STRIDE_TEST_PYTHON} ${structure_cli_test} --stride $<TARGET_FILE:stride_cli>
+                   --work ${cli_work}/structure_${check} --mpi ${STRIDE_CLI_HAS_MPI} ${check})
+  set_tests_properties(stride_cli.structure_${check} PROPERTIES TIMEOUT 600 LABELS cli SKIP_RETURN_CODE 77)
+endforeach()

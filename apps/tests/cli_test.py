@@ -265,6 +265,9 @@ def reduced_scenarios(o):
     for name in os.listdir(src):
         if name.endswith(".toml"):
             shutil.copy(os.path.join(src, name), scen)
+    shutil.copytree(os.path.join(src, "results"), os.path.join(scen, "results"))
+    with open(os.path.join(scen, "bauer_structure.toml"), "a") as f:
+        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\npaper_beta = 0\n")
     with open(os.path.join(scen, "bauer2016.toml"), "a") as f:
         f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n")
     with open(os.path.join(scen, "farrell.toml"), "a") as f:
@@ -306,12 +309,25 @@ def check_report(o):
     expected |= hzd_claims
     check(expected <= set(claims), f"claim ids {sorted(claims)}")
     # The Bauer2016 section (reduced study): its claims are computed, its figure data written.
-    bauer = {cid for cid in claims if cid.startswith("bauer.")}
-    check(len(bauer) == 23, f"Bauer2016 claims {sorted(bauer)}")
+    structure = {cid for cid in claims if cid.startswith(("bauer.table3.", "bauer.damping."))}
+    bauer = {cid for cid in claims if cid.startswith("bauer.")} - structure
+    check(len(bauer) == 27, f"Bauer2016 claims {sorted(bauer)}")
     check(all(claims[c]["verdict"] != "not-computed" for c in bauer - {"bauer.lsls.basin_min"}),
           f"Bauer2016 claims not computed: {[c for c in bauer if claims[c]['verdict'] == 'not-computed']}")
     check(os.path.isfile(os.path.join(out, "bauer2016_bauer.json")), "bauer2016_bauer.json missing")
     check("#### Bauer2016: optimal gaits" in md, "report.md lacks the Bauer2016 section")
+    # The Bauer2016 structure section (reduced re-evaluation of the committed search): every Table 3
+    # row, the combination check and joint damping, with the provenance of the result file.
+    for row in ("t_lt", "t_ls", "lt_ls", "lt_ls_clutch", "lt_lt_lin", "lt_lt_nlin", "ls_ls_lin", "ls_ls_nlin",
+                "lt1_ls2_lin", "lt1_ls2_nlin"):
+        for q in ("ct_mean", "saving"):
+            check(f"bauer.table3.{row}.{q}" in structure, f"structure claim {row}.{q} missing: {sorted(structure)}")
+    for cid in ("bauer.table3.noec.ct_mean", "bauer.table3.combination_gain", "bauer.damping.ct_saving",
+                "bauer.damping.estat_saving", "bauer.damping.abs_saving_ratio", "bauer.table3.ls_ls_lin.k"):
+        check(cid in structure and claims[cid]["verdict"] != "not-computed", f"structure claim {cid}")
+    check("#### Bauer2016 structure" in md and "READ from the committed result file" in md,
+          "report.md lacks the Bauer2016 structure section or its provenance")
+    check(os.path.isfile(os.path.join(out, "bauer_structure_structure.json")), "bauer_structure_structure.json missing")
     # The Farrell section (reduced study): every claim id is there, its figure data written.
     farrell = {cid for cid in claims if cid.startswith("farrell.")}
     for cid in ("farrell.case2.k0.cw", "farrell.case2.k50_q3p3.cw", "farrell.case3.l15.k", "farrell.qa.v1p25.min",

@@ -87,6 +87,64 @@ std::optional<double> max_multiplier(const BauerConfigurationResult* c, std::str
   return n > 0 ? std::optional<double>(worst) : std::nullopt;
 }
 
+// Bauer2016 Sec. 4.4 (Figs. 25-26) over the speeds where both robots were verified: the
+// zero-dynamics multiplier grows with the coupling at every speed; the relative basin size s_B
+// (closed form, eqs. (62)-(65), as in Fig. 26) is larger with coupling at 0.3-0.7 m/s, smaller at
+// 0.7-1.9 m/s and about equal (within 10 %) at 1.9-2.3 m/s. Each claim is the fraction of the
+// band's speeds where the statement holds (paper: 1); the full-model basins are in the notes.
+void add_sensitivity_claims(const std::string& sc, const BauerConfigurationResult& noec,
+                            const BauerConfigurationResult& lsls, std::vector<Claim>& claims) {
+  struct Band {
+    const char* id;
+    double lo, hi;
+    const char* what;
+    int relation;  // +1 larger, -1 smaller, 0 within 10 %
+  };
+  const Band bands[] = {
+      {"basin_low", 0.3, 0.7, "s_B larger with ls_ls at 0.3-0.7 m/s (Fig. 26)", 1},
+      {"basin_mid", 0.7, 1.9, "s_B smaller with ls_ls at 0.7-1.9 m/s (Fig. 26)", -1},
+      {"basin_high", 1.9, 2.3, "s_B about equal (within 10 %) at 1.9-2.3 m/s (Fig. 26)", 0}};
+  for (const Band& b : bands) {
+    int n = 0, holds = 0, full_n = 0, full_holds = 0;
+    for (const auto& s : lsls.speeds) {
+      const BauerSpeedResult* t = noec.at(s.speed);
+      if (s.speed < b.lo - 1e-9 || s.speed > b.hi + 1e-9 || !t || !s.verification || !t->verification)
+        continue;
+      auto test = [&](std::optional<double> with, std::optional<double> without, int& count, int& ok) {
+        if (!with || !without) return;
+        ++count;
+        const double ratio = *with / *without;
+        if ((b.relation > 0 && ratio > 1) || (b.relation < 0 && ratio < 1) ||
+            (b.relation == 0 && std::abs(ratio - 1) <= 0.1))
+          ++ok;
+      };
+      test(s.verification->adaptive.basin_rel, t->verification->adaptive.basin_rel, n, holds);
+      test(s.verification->basin_rel, t->verification->basin_rel, full_n, full_holds);
+    }
+    claims.push_back(make_claim(std::string("bauer.sec44.") + b.id, sc, b.what, 1.0,
+                                n > 0 ? std::optional<double>(static_cast<double>(holds) / n) : std::nullopt,
+                                "", 0.1,
+                                "fraction of the " + std::to_string(n) +
+                                    " speeds of the band where it holds, closed-form s_B on Stride's "
+                                    "optima; the full model's basin edges: " +
+                                    std::to_string(full_holds) + " of " + std::to_string(full_n)));
+  }
+  int n = 0, grows = 0;
+  for (const auto& s : lsls.speeds) {
+    const BauerSpeedResult* t = noec.at(s.speed);
+    if (!t || !s.zd_multiplier || !t->zd_multiplier) continue;
+    ++n;
+    if (std::abs(*s.zd_multiplier) > std::abs(*t->zd_multiplier)) ++grows;
+  }
+  claims.push_back(make_claim(
+      "bauer.sec44.multiplier_grows", sc,
+      "the zero-dynamics multiplier is larger with ls_ls than without at every speed (slower decay, Fig. 25)",
+      1.0, n > 0 ? std::optional<double>(static_cast<double>(grows) / n) : std::nullopt, "", 0.1,
+      "fraction of the " + std::to_string(n) +
+          " speeds where |λ_zd| (full model, variational monodromy) is larger "
+          "with the coupling"));
+}
+
 }  // namespace
 
 void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
@@ -173,6 +231,7 @@ void add_bauer_claims(const BauerStudyOptions& o, BauerStudyResult& r) {
                     "δ0² < 1 at every speed: max zero-dynamics Floquet multiplier, full model (Fig. 25)", m,
                     1.0, "", note));
   }
+  if (noec && lsls) add_sensitivity_claims(sc, *noec, *lsls, r.claims);
   if (lsls) {
     // Bauer2016 Fig. 26 is the closed form of eqs. (62)-(65) on its optima; ours is the same on our
     // optima, and the full model's basin (edges by bisection) is the independent check.

@@ -278,6 +278,7 @@ class CaseObjective {
       }
     }
     if (!pending.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
       const auto seeds = seeds_;
       const auto results = runner_(static_cast<long>(pending.size() * ns), [&](long task) {
         const std::size_t k = pending[static_cast<std::size_t>(task) / ns],
@@ -305,6 +306,8 @@ class CaseObjective {
         e.estat_mean = std::isfinite(es) ? es / static_cast<double>(ns) : kInf;
         if (checkpoint_) checkpoint_->append(point_key(c_.id(), method_, e.x), encode(e));
       }
+      if (count_ == 0)
+        start_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     for (std::size_t k = 0; k < points.size(); ++k) {
       StructureEvaluation& e = evals[k];
@@ -331,6 +334,7 @@ class CaseObjective {
   }
   [[nodiscard]] const std::vector<Eigen::VectorXd>& seeds() const { return seeds_; }
   [[nodiscard]] int resumed() const { return resumed_; }
+  [[nodiscard]] double start_seconds() const { return start_seconds_; }
 
  private:
   const StructureSearchOptions& o_;
@@ -345,6 +349,7 @@ class CaseObjective {
   double best_ = kInf;
   std::string best_key_;
   int count_ = 0, resumed_ = 0;
+  double start_seconds_ = 0;
 };
 
 StructureOptimum optimum_of(const StructureTopology& t, const analysis::DerivativeFreeResult& r,
@@ -401,6 +406,7 @@ StructureSearchResult run_structure_search(const StructureSearchOptions& options
     const auto ps = analysis::pattern_search(std::ref(pattern), cr.start, d);
     cr.pattern = optimum_of(t, ps, pattern);
     cr.resumed += pattern.resumed();
+    cr.start_seconds = pattern.start_seconds();
     for (const std::string& id : o.nlopt_cases) {
       if (id != c.id()) continue;
       const std::string method = o.nlopt_method == analysis::NloptMethod::kBobyqa ? "bobyqa" : "sbplx";

@@ -139,6 +139,9 @@ struct StructureCaseResult {
   std::optional<StructureOptimum> nlopt;
   double baseline_ct_mean = 0;  ///< the uncoupled robot at the same d_J and resolution
   int resumed = 0;              ///< evaluations taken from the checkpoint
+  /// Wall time of the start's evaluation (its 10 inner optimizations) [s]; 0 when it came from
+  /// the checkpoint. For benchmarks (bench/run_structure_bench.sh), never for the report.
+  double start_seconds = 0;
 };
 
 /// The search.
