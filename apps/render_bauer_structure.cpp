@@ -21,18 +21,6 @@ nlohmann::json ct_series(const studies::BauerConfigurationResult& c) {
   return a;
 }
 
-std::string beta_cells(const studies::StructureTopology& t, const models::bauer::CouplingParameters& b) {
-  std::string s;
-  for (const auto p : t.free) {
-    const double v = p == studies::StructureParameter::kStiffness  ? b.stiffness
-                     : p == studies::StructureParameter::kExponent ? b.exponent
-                     : p == studies::StructureParameter::kRatio    ? b.ratio
-                                                                   : b.resting_angle;
-    s += (s.empty() ? "" : ", ") + studies::to_string(p) + " " + format_rounded(v, 4);
-  }
-  return s;
-}
-
 nlohmann::json figure_data(const studies::BauerStructureStudyResult& r) {
   nlohmann::json j;
   j["title"] = "Bauer2016 structure: elastic coupling topologies (Table 3) and joint damping (Sec. 4.3)";
@@ -90,11 +78,12 @@ StudyOutput render_bauer_structure_study(const StudyContext& ctx,
     const bool damped = row.record.c.joint_damping != 0.0;
     md << "| " << t.label
        << (damped ? ", d_J = " + format_rounded(row.record.c.joint_damping, 3) : std::string()) << " | "
-       << (damped ? std::string("—") : beta_cells(t, t.paper)) << " | " << beta_cells(t, row.record.beta)
-       << " | " << row.record.evaluations << " (" << row.record.status << ") | "
-       << (damped ? std::string("—") : format_rounded(t.paper_ct_mean, 4)) << " | "
-       << format_optional(finite(row.record.ct_mean), 5) << " | " << format_optional(row.ours.ct_mean, 5)
-       << " | " << format_optional(row.paper ? row.paper->ct_mean : std::nullopt, 5) << " | "
+       << (damped ? std::string("—") : studies::describe_beta(t, t.paper, ", ", " ")) << " | "
+       << studies::describe_beta(t, row.record.beta, ", ", " ") << " | " << row.record.evaluations << " ("
+       << row.record.status << ") | " << (damped ? std::string("—") : format_rounded(t.paper_ct_mean, 4))
+       << " | " << format_optional(finite(row.record.ct_mean), 5) << " | "
+       << format_optional(row.ours.ct_mean, 5) << " | "
+       << format_optional(row.paper ? row.paper->ct_mean : std::nullopt, 5) << " | "
        << (damped ? std::string("—") : format_rounded(100 * t.paper_saving, 3) + " %") << " | "
        << (sv ? format_rounded(100 * *sv, 3) + " %" : std::string("—")) << " |\n";
   }
@@ -106,11 +95,12 @@ StudyOutput render_bauer_structure_study(const StudyContext& ctx,
         "| case | method | β | c̄_T at search | evaluations | status |\n|---|---|---|---|---|---|\n";
   for (const auto& row : r.rows) {
     if (!row.record.nlopt_beta) continue;
-    md << "| " << row.record.c.id() << " | pattern search | " << beta_cells(*row.topology, row.record.beta)
-       << " | " << format_optional(finite(row.record.ct_mean), 5) << " | " << row.record.evaluations << " | "
+    md << "| " << row.record.c.id() << " | pattern search | "
+       << studies::describe_beta(*row.topology, row.record.beta, ", ", " ") << " | "
+       << format_optional(finite(row.record.ct_mean), 5) << " | " << row.record.evaluations << " | "
        << row.record.status << " |\n";
     md << "| " << row.record.c.id() << " | " << row.record.nlopt_method << " | "
-       << beta_cells(*row.topology, *row.record.nlopt_beta) << " | "
+       << studies::describe_beta(*row.topology, *row.record.nlopt_beta, ", ", " ") << " | "
        << format_optional(finite(row.record.nlopt_ct_mean), 5) << " | " << row.record.nlopt_evaluations
        << " | " << row.record.nlopt_status << " |\n";
   }

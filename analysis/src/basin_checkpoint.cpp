@@ -14,16 +14,14 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "stride/analysis/checksum.hpp"
+
 namespace stride::analysis::detail {
 namespace {
 
 constexpr std::string_view kMagic = "stride-basin-checkpoint 1 ";
 
-std::string hex(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
+std::string hex(double v) { return hex_double(v); }
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& why) {
   throw std::runtime_error("basin checkpoint " + path.string() + ": " + why);
@@ -55,15 +53,6 @@ bool parse_line(std::string_view text, long total, long& index, BasinSample& sam
 }
 
 }  // namespace
-
-std::uint64_t fnv1a(std::string_view text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 std::string run_identity(const BasinOptions& o, const hybrid::Vector& orbit_state, const PoincareMap& map) {
   std::ostringstream s;

@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "stride/analysis/basin.hpp"
+#include "stride/analysis/checksum.hpp"
 
 namespace stride::analysis::detail {
 
-/// 64-bit FNV-1a of `text`.
-std::uint64_t fnv1a(std::string_view text);
+using analysis::fnv1a;
 
 /// The canonical text of everything that determines the outcomes of a basin run (options that
 /// change samples or their classification, the orbit, the map's settings, the user's tag);

@@ -94,7 +94,7 @@ std::uint64_t identity_hash(const StructureSearchOptions& o) {
     << detail::hex_double(o.nlp.constraint_tolerance) << ' ' << o.nlp.max_evaluations << ' '
     << detail::hex_double(o.nlp.max_seconds) << " mesh " << detail::hex_double(o.initial_step) << ' '
     << detail::hex_double(o.mesh_tolerance) << " nlopt " << static_cast<int>(o.nlopt_method);
-  return detail::structure_fnv1a(s.str());
+  return analysis::fnv1a(s.str());
 }
 
 // The uncoupled robot at one joint damping: its optima at every speed (the first seeds).
@@ -232,18 +232,6 @@ std::string point_key(const std::string& case_id, const std::string& method, con
   return key;
 }
 
-std::string describe_beta(const StructureTopology& t, const CouplingParameters& b) {
-  std::string s;
-  for (const StructureParameter p : t.free) {
-    const double v = p == StructureParameter::kStiffness  ? b.stiffness
-                     : p == StructureParameter::kExponent ? b.exponent
-                     : p == StructureParameter::kRatio    ? b.ratio
-                                                          : b.resting_angle;
-    s += (s.empty() ? "" : " ") + to_string(p) + "=" + format_rounded(v, 4);
-  }
-  return s;
-}
-
 // The outer objective of one case and method: evaluations with seeds from the incumbent.
 class CaseObjective {
  public:
@@ -322,7 +310,7 @@ class CaseObjective {
       }
       if (o_.progress)
         o_.progress(c_.id() + " " + method_ + " #" + std::to_string(count_) + ": " +
-                    describe_beta(t_, t_.parameters(e.x, t_.paper)) + " -> c_T mean " +
+                    describe_beta(t_, t_.parameters(e.x, t_.paper), " ", "=") + " -> c_T mean " +
                     (std::isfinite(e.ct_mean) ? format_rounded(e.ct_mean, 5) : std::string("(infeasible)")) +
                     " (best " + format_rounded(best_, 5) + (e.from_checkpoint ? ", from checkpoint)" : ")"));
     }

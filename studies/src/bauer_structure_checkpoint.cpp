@@ -46,21 +46,6 @@ bool parse_body(const std::string& body, std::string& key, std::vector<double>& 
 
 }  // namespace
 
-std::uint64_t structure_fnv1a(std::string_view text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
-std::string hex_double(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-
 StructureCheckpoint::StructureCheckpoint(const std::filesystem::path& path, std::uint64_t hash, bool writer)
     : path_(path) {
   const std::string header = std::string(kMagic) + "hash=" + hex64(hash) + "\n";
@@ -99,7 +84,7 @@ StructureCheckpoint::StructureCheckpoint(const std::filesystem::path& path, std:
       std::string key;
       std::vector<double> record;
       const bool ok = line.size() > 17 && line[16] == ' ' &&
-                      hex64(structure_fnv1a(line.substr(17))) == line.substr(0, 16) &&
+                      hex64(analysis::fnv1a(line.substr(17))) == line.substr(0, 16) &&
                       parse_body(line.substr(17), key, record);
       if (!ok)
         fail(path, "line " + std::to_string(line_number) +
@@ -138,7 +123,7 @@ void StructureCheckpoint::append(const std::string& key, const std::vector<doubl
   if (fd_ < 0) return;
   std::string body = key + " |";
   for (const double v : record) body += ' ' + hex_double(v);
-  const std::string line = hex64(structure_fnv1a(body)) + ' ' + body + '\n';
+  const std::string line = hex64(analysis::fnv1a(body)) + ' ' + body + '\n';
   std::string_view rest = line;
   while (!rest.empty()) {
     const ssize_t n = ::write(fd_, rest.data(), rest.size());

@@ -17,12 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "stride/analysis/checksum.hpp"
+
 namespace stride::studies::detail {
 
-/// 64-bit FNV-1a of `text`.
-std::uint64_t structure_fnv1a(std::string_view text);
-/// `v` as C99 hexadecimal floating point (exact).
-std::string hex_double(double v);
+using analysis::hex_double;
 
 class StructureCheckpoint {
  public:

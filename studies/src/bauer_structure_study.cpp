@@ -49,32 +49,6 @@ void BauerStructureStudyOptions::validate_settings() const {
 
 namespace {
 
-std::string beta_text(const StructureTopology& t, const CouplingParameters& b) {
-  std::string s;
-  for (const StructureParameter p : t.free) {
-    const double v = p == StructureParameter::kStiffness  ? b.stiffness
-                     : p == StructureParameter::kExponent ? b.exponent
-                     : p == StructureParameter::kRatio    ? b.ratio
-                                                          : b.resting_angle;
-    s += (s.empty() ? "" : ", ") + to_string(p) + " = " + format_rounded(v, 4);
-  }
-  return s;
-}
-
-double parameter_value(StructureParameter p, const CouplingParameters& b) {
-  switch (p) {
-    case StructureParameter::kRestingAngle:
-      return b.resting_angle;
-    case StructureParameter::kStiffness:
-      return b.stiffness;
-    case StructureParameter::kExponent:
-      return b.exponent;
-    case StructureParameter::kRatio:
-      return b.ratio;
-  }
-  return 0;
-}
-
 std::optional<double> saving(const BauerConfigurationResult* base, const BauerConfigurationResult& c) {
   if (!base || !base->ct_mean || !c.ct_mean) return std::nullopt;
   return 1.0 - *c.ct_mean / *base->ct_mean;
@@ -96,7 +70,7 @@ void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& 
     if (row.record.c.joint_damping != 0.0) continue;
     const StructureTopology& t = *row.topology;
     const std::string id = "bauer.table3." + t.id;
-    std::string note = searched + "; β = " + beta_text(t, row.record.beta) + " after " +
+    std::string note = searched + "; β = " + describe_beta(t, row.record.beta) + " after " +
                        std::to_string(row.record.evaluations) + " outer evaluations (" + row.record.status +
                        "); Table 3 row read " + t.reading;
     if (!row.ours.ct_mean) note += "; an inner optimization found no feasible gait at some speed";
@@ -109,7 +83,7 @@ void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& 
       r.claims.push_back(make_claim(
           id + ".ct_mean_paper_beta", sc, "c̄_T of our inner loop at Table 3's β of " + t.label,
           t.paper_ct_mean, row.paper->ct_mean, "", 0.15,
-          "Table 3's β (" + beta_text(t, t.paper) + ") in this run's inner loop at " + res +
+          "Table 3's β (" + describe_beta(t, t.paper) + ") in this run's inner loop at " + res +
               (row.paper->ct_mean && row.ours.ct_mean
                    ? "; ours/paper β: " + format_rounded(*row.ours.ct_mean / *row.paper->ct_mean, 4)
                    : std::string())));
@@ -148,7 +122,7 @@ void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& 
   if (damped) {
     const BauerConfigurationResult* b8 = r.baseline(damped->record.c.joint_damping);
     const std::string note =
-        searched + "; β with damping = " + beta_text(*damped->topology, damped->record.beta);
+        searched + "; β with damping = " + describe_beta(*damped->topology, damped->record.beta);
     r.claims.push_back(
         make_claim("bauer.damping.ct_saving", sc,
                    "mean saving of c̄_T by ls_ls with joint damping d_J = 8 N m s/rad (Sec. 4.3)", 0.470,

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "stride/studies/bauer_structure.hpp"
+#include "stride/studies/text.hpp"
 
 namespace stride::studies {
 
@@ -24,6 +25,28 @@ std::string to_string(StructureParameter p) {
       return "i";
   }
   return "?";
+}
+
+double parameter_value(StructureParameter p, const CouplingParameters& b) {
+  switch (p) {
+    case P::kRestingAngle:
+      return b.resting_angle;
+    case P::kStiffness:
+      return b.stiffness;
+    case P::kExponent:
+      return b.exponent;
+    case P::kRatio:
+      return b.ratio;
+  }
+  return 0;
+}
+
+std::string describe_beta(const StructureTopology& t, const CouplingParameters& b,
+                          const std::string& separator, const std::string& equals) {
+  std::string s;
+  for (const StructureParameter p : t.free)
+    s += (s.empty() ? "" : separator) + to_string(p) + equals + format_rounded(parameter_value(p, b), 4);
+  return s;
 }
 
 namespace {

@@ -69,6 +69,13 @@ struct StructureTopology {
   void bounds(double neutral_phi0, Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 };
 
+/// The value of one parameter in β (k in N m/rad^ν, φ0 in rad).
+double parameter_value(StructureParameter p, const models::bauer::CouplingParameters& beta);
+/// The topology's free parameters of β as text, e.g. "k = 2250, i = 0.364" (4 significant digits;
+/// `separator` between entries, `equals` between name and value).
+std::string describe_beta(const StructureTopology& t, const models::bauer::CouplingParameters& beta,
+                          const std::string& separator = ", ", const std::string& equals = " = ");
+
 /// The ten coupled rows of Table 3 (the uncoupled row is the baseline), in the table's order.
 const std::vector<StructureTopology>& table3_topologies();
 /// The row with this id. \throws std::invalid_argument listing the ids.
