@@ -23,6 +23,50 @@ nlohmann::json series(const studies::BauerConfigurationResult& c,
   return a;
 }
 
+const char* outcome_key(studies::HzdBasinOutcome o) {
+  switch (o) {
+    case studies::HzdBasinOutcome::kConverged:
+      return "converged";
+    case studies::HzdBasinOutcome::kFell:
+      return "fell";
+    case studies::HzdBasinOutcome::kFailed:
+      return "failed";
+    case studies::HzdBasinOutcome::kNotConverged:
+      return "not_converged";
+  }
+  return "failed";
+}
+
+// The basin slices of one robot (BauerSpeedResult::slice): axes, the outcome grid (rows: offsets),
+// the fixed point and the 1-D full-model edges as factors of L1*.
+nlohmann::json slices_json(const studies::BauerConfigurationResult& c) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : c.speeds) {
+    if (!s.slice) continue;
+    const studies::HzdBasinSlice& sl = *s.slice;
+    nlohmann::json grid = nlohmann::json::array();
+    for (std::size_t row = 0; row < sl.offsets.size(); ++row) {
+      nlohmann::json line = nlohmann::json::array();
+      for (std::size_t col = 0; col < sl.l1_factors.size(); ++col)
+        line.push_back(outcome_key(sl.at(row, col).outcome));
+      grid.push_back(line);
+    }
+    nlohmann::json edges = nullptr;
+    if (s.verification && s.verification->basin_lo && s.verification->basin_hi)
+      edges = {*s.verification->basin_hi / sl.l1_star, *s.verification->basin_lo / sl.l1_star};
+    a.push_back({{"speed", s.speed},
+                 {"joint", sl.joint_name},
+                 {"l1_star", sl.l1_star},
+                 {"l1_per_offset", sl.l1_per_offset},
+                 {"l1_factors", sl.l1_factors},
+                 {"offsets", sl.offsets},
+                 {"outcomes", grid},
+                 {"fixed_point", outcome_key(sl.fixed_point.outcome)},
+                 {"basin_1d", edges}});
+  }
+  return a;
+}
+
 nlohmann::json figure_data(const studies::BauerStudyResult& r) {
   nlohmann::json j;
   j["title"] = "Bauer2016: optimal HZD gaits of the 80 kg 5-link robot, without and with elastic coupling";
@@ -74,6 +118,7 @@ nlohmann::json figure_data(const studies::BauerStudyResult& r) {
       }
       cj["snapshots"].push_back(sj);
     }
+    cj["slices"] = slices_json(c);
     j["configurations"].push_back(cj);
   }
   j["paper"] = {{"noec",
@@ -97,6 +142,43 @@ std::string violations(const BauerSpeedResult& s) {
   if (s.verification->orbit_violations->empty()) return "none";
   return std::to_string(s.verification->orbit_violations->size()) + " (" +
          s.verification->orbit_violations->front().name + ")";
+}
+
+std::string extent(const std::optional<std::array<double, 2>>& e, int digits) {
+  return e ? "[" + format_rounded((*e)[0], digits) + ", " + format_rounded((*e)[1], digits) + "]" : "—";
+}
+
+// Per robot and slice speed: grid, converged fraction, extent of the converged set per axis.
+void slice_table(const studies::BauerStudyResult& r, std::ostringstream& md) {
+  bool any = false;
+  for (const auto& c : r.configurations)
+    for (const auto& s : c.speeds) any = any || s.slice.has_value();
+  if (!any) return;
+  md << "**Basin slices** (Bauer2016 Sec. 4.4: the closed form gives the basin only along L1⁻, eqs. "
+        "(62)-(65)): full-model samples on the impact section at θ⁻, L1⁻ = f · L1* on the zero-dynamics "
+        "manifold plus an offset of the swing-hip velocity q̇2 (a touchdown with the tracking-rate error "
+        "ẏ2 = −offset, positions unchanged), classified by the 1-D basin's rules; the offset-0 row is "
+        "the 1-D basin. Extents: smallest and largest f and offset among the converged samples.\n\n";
+  md << "| robot | v̄ [m/s] | grid f × offset | converged | fell / failed / not converged | f converged | "
+        "offset converged [rad/s] | 1-D edges f | ∂L1/∂q̇ [kg m²/s per rad/s] | time [s] |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : r.configurations)
+    for (const auto& s : c.speeds) {
+      if (!s.slice) continue;
+      const studies::HzdBasinSlice& sl = *s.slice;
+      std::optional<std::array<double, 2>> edges;
+      if (s.verification && s.verification->basin_lo && s.verification->basin_hi)
+        edges = std::array<double, 2>{*s.verification->basin_hi / sl.l1_star,
+                                      *s.verification->basin_lo / sl.l1_star};
+      md << "| " << c.configuration.id << " | " << format_rounded(s.speed, 3) << " | " << sl.l1_factors.size()
+         << " × " << sl.offsets.size() << " on [" << format_rounded(sl.l1_factors.front(), 3) << ", "
+         << format_rounded(sl.l1_factors.back(), 3) << "] × ±" << format_rounded(sl.offsets.back(), 3)
+         << " | " << format_rounded(100 * sl.converged_fraction(), 3) << " % | " << sl.fell << " / "
+         << sl.failed << " / " << sl.not_converged << " | " << extent(sl.l1_factor_extent, 3) << " | "
+         << extent(sl.offset_extent, 3) << " | " << extent(edges, 3) << " | "
+         << format_rounded(sl.l1_per_offset, 3) << " | " << format_rounded(sl.seconds, 3) << " |\n";
+    }
+  md << "\n";
 }
 
 }  // namespace
@@ -157,11 +239,13 @@ StudyOutput render_bauer_study(const StudyContext& ctx, const studies::BauerStud
     }
     md << "\n";
   }
+  slice_table(r, md);
   md << "- integrator settings: " << solver_uses_text(r.solver_uses) << "; data `" << out.figure_base
      << ".json`\n\n";
   md << figure_markdown(out,
                         "Bauer2016 reproduction: energies, kinematics, frequencies, stability and basins "
-                        "versus speed; stick figures at 0.3, 1.3 and 2.3 m/s");
+                        "versus speed; stick figures and full-model basin slices (L1⁻ × swing-hip rate) at "
+                        "0.3, 1.3 and 2.3 m/s");
   out.markdown = md.str();
   const auto* noec = r.find("noec");
   const auto* lsls = r.find("lsls");

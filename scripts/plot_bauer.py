@@ -14,7 +14,12 @@ reports (Bauer, Fidlin & Seemann 2016, Secs. 4.1 and 4.4) as black crosses or da
 - the double-step frequency f_DS and the swing-leg eigenfrequency f_SM0 (Fig. 12);
 - the Floquet multiplier: closed-form δ0² (line), full model's dominant one (markers) (Fig. 25);
 - the relative basin size s_B: closed form (line) and full model (markers) (Fig. 26);
-- per configuration the stick figures at the snapshot speeds, 7 frames each (Figs. 7, 13).
+- per configuration the stick figures at the snapshot speeds, 7 frames each (Figs. 7, 13);
+- if any configuration has "slices": a row of small panels, one per configuration and slice
+  speed, of the full model's two-dimensional basin slice (Sec. 4.4; the closed form gives only the
+  line at zero offset): L1⁻/L1* [-] against the swing-hip velocity offset [rad/s], one colour per
+  outcome (converged, fell, failed, not converged), the fixed point as a star and the 1-D
+  full-model basin edges as dashed lines.
 
 JSON nulls are missing values (skipped). Needs Debian's python3-numpy and python3-matplotlib
 (Agg backend). Exit codes: 0 figure written, 3 numpy/matplotlib missing, 1 bad input.
@@ -33,6 +38,8 @@ SEGMENTS = (("stance_foot", "stance_knee", "#1f77b4"), ("stance_knee", "hip", "#
             ("hip", "head", "#000000"))
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf")
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+OUTCOMES = (("converged", "#2ca02c"), ("fell", "#d62728"), ("failed", "#7f7f7f"),
+            ("not_converged", "#ff7f0e"))
 
 
 class BadInput(Exception):
@@ -94,7 +101,71 @@ def validate(data):
                     if not isinstance(xy, list) or len(xy) != 2:
                         raise BadInput(f"{where}.frames[{k}].points.{p}: expected [x, y], got {xy}")
                     [_number(u, f"{where}.frames[{k}].points.{p}") for u in xy]
+        slices = c.get("slices", [])
+        if not isinstance(slices, list):
+            raise BadInput(f'{name}: "slices": expected a list')
+        for j, sl in enumerate(slices):
+            validate_slice(sl, f"{name}.slices[{j}]")
     return configs
+
+
+def validate_slice(sl, where):
+    """One basin slice: axes, an outcome grid (rows: offsets), optional fixed point and 1-D edges."""
+    if not isinstance(sl, dict):
+        raise BadInput(f"{where}: expected an object")
+    _number(sl.get("speed"), f"{where}.speed")
+    for axis in ("l1_factors", "offsets"):
+        values = sl.get(axis)
+        if not isinstance(values, list) or len(values) < 2:
+            raise BadInput(f'{where}: "{axis}": expected a list of at least 2 numbers')
+        [_number(v, f"{where}.{axis}") for v in values]
+    grid = sl.get("outcomes")
+    rows, cols = len(sl["offsets"]), len(sl["l1_factors"])
+    if not isinstance(grid, list) or len(grid) != rows:
+        raise BadInput(f'{where}: "outcomes": expected {rows} rows (one per offset)')
+    names = {name for name, _ in OUTCOMES}
+    for r, line in enumerate(grid):
+        if not isinstance(line, list) or len(line) != cols:
+            raise BadInput(f'{where}.outcomes[{r}]: expected {cols} outcomes (one per L1⁻)')
+        for v in line:
+            if v not in names:
+                raise BadInput(f"{where}.outcomes[{r}]: expected one of {sorted(names)}, got {v!r}")
+    if sl.get("fixed_point", "converged") not in names:
+        raise BadInput(f'{where}.fixed_point: expected an outcome, got {sl.get("fixed_point")!r}')
+    edges = sl.get("basin_1d")
+    if edges is not None:
+        if not isinstance(edges, list) or len(edges) != 2:
+            raise BadInput(f"{where}.basin_1d: expected null or [lo, hi]")
+        [_number(v, f"{where}.basin_1d") for v in edges]
+    if not isinstance(sl.get("joint", ""), str):
+        raise BadInput(f"{where}.joint: expected a string")
+
+
+def cell_edges(values):
+    """Edges of the cells centred on sorted grid values (midpoints, half a step beyond the ends)."""
+    mids = [(a + b) / 2 for a, b in zip(values, values[1:])]
+    return [2 * values[0] - mids[0]] + mids + [2 * values[-1] - mids[-1]]
+
+
+def slice_panel(ax, config, sl, colour):
+    """One basin slice: outcome per cell, the fixed point (1, 0) as a star, the 1-D edges dashed."""
+    from matplotlib.colors import ListedColormap
+
+    code = {name: k for k, (name, _) in enumerate(OUTCOMES)}
+    grid = [[code[v] for v in line] for line in sl["outcomes"]]
+    ax.pcolormesh(cell_edges(sl["l1_factors"]), cell_edges(sl["offsets"]), grid,
+                  cmap=ListedColormap([c for _, c in OUTCOMES]), vmin=-0.5, vmax=len(OUTCOMES) - 0.5,
+                  shading="flat")
+    if sl.get("basin_1d"):
+        for edge in sl["basin_1d"]:
+            ax.axvline(edge, color="k", linestyle="--", linewidth=1.0)
+    fixed = sl.get("fixed_point", "converged")
+    ax.plot([1.0], [0.0], marker="*", color="k" if fixed == "converged" else "#d62728", markersize=11,
+            markeredgecolor="w", linestyle="none")
+    ax.set_xlabel("L1⁻ / L1* [-]")
+    ax.set_ylabel(f"{sl.get('joint', 'joint')} velocity offset [rad/s]", fontsize=8)
+    ax.set_title(f"{config.get('id', '?')}, v̄ = {sl['speed']:g} m/s", color=colour, fontsize=9)
+    ax.tick_params(labelsize=7)
 
 
 def series(c, key):
@@ -214,8 +285,13 @@ def main(argv):
     colours = [PALETTE[i % len(PALETTE)] for i in range(len(configs))]
     colour_of = {c.get("id"): colours[i] for i, c in enumerate(configs)}
 
-    fig = plt.figure(figsize=(16, 14))
-    grid = fig.add_gridspec(4, 4, height_ratios=(1, 1, 1.25, 1.25))
+    slices = [(i, sl) for i, c in enumerate(configs) for sl in c.get("slices", [])]
+    if slices:
+        fig = plt.figure(figsize=(16, 17.5))
+        grid = fig.add_gridspec(5, 4, height_ratios=(1, 1, 1.25, 1.25, 0.95))
+    else:
+        fig = plt.figure(figsize=(16, 14))
+        grid = fig.add_gridspec(4, 4, height_ratios=(1, 1, 1.25, 1.25))
     axes = [fig.add_subplot(grid[r, col]) for r in range(2) for col in range(4)]
     for ax in axes:
         ax.set_xlabel("v̄ [m/s]")
@@ -277,16 +353,27 @@ def main(argv):
     n = len(configs)
     cols = min(n, 2)
     rows = (n + cols - 1) // cols
-    lower = grid[2:, :].subgridspec(rows, cols)
+    lower = grid[2:4, :].subgridspec(rows, cols)
     for i, c in enumerate(configs):
         stick_panel(fig.add_subplot(lower[i // cols, i % cols]), c, colours[i])
+
+    # Basin slices (Sec. 4.4): one small panel per configuration and speed in the last row.
+    if slices:
+        row = grid[4, :].subgridspec(1, len(slices))
+        for k, (i, sl) in enumerate(slices):
+            slice_panel(fig.add_subplot(row[0, k]), configs[i], sl, colours[i])
+        patches = [plt.Rectangle((0, 0), 1, 1, color=c) for _, c in OUTCOMES]
+        patches.append(plt.Line2D([], [], marker="*", color="k", linestyle="none", markersize=10))
+        patches.append(plt.Line2D([], [], color="k", linestyle="--"))
+        fig.legend(patches, [n.replace("_", " ") for n, _ in OUTCOMES] + ["fixed point", "1-D basin edges"],
+                   loc="lower center", ncol=len(patches), fontsize=8, frameon=False)
 
     handles = [plt.Line2D([], [], color=colours[i], marker=MARKERS[i % len(MARKERS)], markersize=5)
                for i in range(n)]
     labels = [c.get("label", c.get("id", f"configuration {i}")) for i, c in enumerate(configs)]
     fig.legend(handles, labels, loc="upper right", ncol=min(n, 4), fontsize=9)
     fig.suptitle(data.get("title", "Bauer2016 reproduction"), x=0.02, ha="left", fontsize=13)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0.02 if slices else 0, 1, 0.97))
     try:
         fig.savefig(argv[2], dpi=110)
     except (OSError, ValueError) as e:

@@ -266,7 +266,8 @@ def reduced_scenarios(o):
         if name.endswith(".toml"):
             shutil.copy(os.path.join(src, name), scen)
     with open(os.path.join(scen, "bauer2016.toml"), "a") as f:
-        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n")
+        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n"
+                "slice_resolution = 0\n")
     with open(os.path.join(scen, "farrell.toml"), "a") as f:
         f.write("# reduced for the CLI tests (cli_test.py)\nn_samples = 31\ncase1_grid = 0\nmax_evaluations = 60\n")
     return scen

@@ -70,6 +70,17 @@ void BauerStudyOptions::validate() const {
   spec.validate();
   nlp.validate();
   if (verify) verification.validate();
+  if (slice_resolution != 0 && (slice_resolution < 3 || slice_resolution > 101 || slice_resolution % 2 == 0))
+    throw std::invalid_argument(
+        "bauer study: slice_resolution: expected 0 or an odd integer in [3, 101], got " +
+        std::to_string(slice_resolution));
+  if (!(slice_offset > 0) || !std::isfinite(slice_offset))
+    throw std::invalid_argument("bauer study: slice_offset: expected a finite offset > 0 [rad/s], got " +
+                                format_rounded(slice_offset, 6));
+  for (double v : slice_speeds)
+    if (!(v > 0) || !std::isfinite(v))
+      throw std::invalid_argument("bauer study: slice_speeds: expected positive speeds [m/s], got " +
+                                  format_rounded(v, 6));
   analysis::resolve_threads(threads);
 }
 
@@ -265,6 +276,57 @@ void solve_chained(const BauerStudyOptions& o, const BauerConfiguration& c,
   slot.result.seconds = seconds;
 }
 
+// The closed loop of the full-model verification: PD gains ω = s.gain_omega, the couplings as
+// passive forces (the controller cancels them, five_link_walker.hpp).
+std::unique_ptr<const models::hzd::FiveLinkWalker> verification_walker(
+    const std::shared_ptr<const models::multibody::FiveLinkBiped>& biped, const CouplingSet& couplings,
+    const BauerSpeedResult& s) {
+  models::hzd::WalkerOptions wo;
+  wo.gains = models::control::PdGains::second_order(4, s.gain_omega, 1.0);
+  wo.passive = models::bauer::tree_coupling_force(couplings, s.gait.gait.alpha(2, 0));
+  return std::make_unique<const models::hzd::FiveLinkWalker>(biped, s.gait.gait, wo);
+}
+
+// The basin slices (BauerStudyOptions::slice_speeds) of every verified gait with an orbit.
+void add_slices(const BauerStudyOptions& o,
+                const std::shared_ptr<const models::multibody::FiveLinkBiped>& biped, BauerStudyResult& r) {
+  SolverLog log(o.verification.solver);
+  HzdSliceOptions so;
+  so.simulator = log.options("bauer basin slices", o.verification.basin_tolerances);
+  so.l1_points = so.offset_points = o.slice_resolution;
+  so.offset_lo = -o.slice_offset;
+  so.offset_hi = o.slice_offset;
+  so.max_steps = o.verification.basin_steps;
+  so.tolerance = o.verification.basin_tolerance;
+  so.contraction = o.verification.basin_contraction;
+  so.max_return_time = o.verification.max_return_time;
+  so.threads = o.threads;
+  bool any = false;
+  for (auto& c : r.configurations)
+    for (auto& s : c.speeds) {
+      const bool wanted = std::any_of(o.slice_speeds.begin(), o.slice_speeds.end(),
+                                      [&](double v) { return std::abs(v - s.speed) < 1e-9; });
+      if (!wanted || !s.verification || !s.verification->orbit.converged || !s.verification->l1_star)
+        continue;
+      const HzdVerification& v = *s.verification;
+      const double l1s = *v.l1_star;
+      // L1⁻ axis: the 1-D edges widened by a fifth of the basin on each side (factors of L1* < 0:
+      // basin_hi is the smaller factor), else the verification's search interval.
+      double lo = o.verification.basin_upper, hi = o.verification.basin_lower;
+      if (v.basin_lo && v.basin_hi) {
+        const double f_hi = *v.basin_hi / l1s, f_lo = *v.basin_lo / l1s, margin = 0.2 * (f_lo - f_hi);
+        lo = std::max(f_hi - margin, 0.5 * f_hi);
+        hi = f_lo + margin;
+      }
+      so.l1_factor_lo = lo;
+      so.l1_factor_hi = hi;
+      const auto walker = verification_walker(biped, c.configuration.couplings, s);
+      s.slice = classify_hzd_slice(*walker, l1s, so);
+      any = true;
+    }
+  if (any) r.solver_uses.insert(r.solver_uses.end(), log.uses().begin(), log.uses().end());
+}
+
 }  // namespace
 
 BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
@@ -338,13 +400,9 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
     analysis::parallel_for(static_cast<long>(nc) * ns, threads, [&](long task, int) {
       BauerSpeedResult& s = r.configurations[task / ns].speeds[task % ns];
       if (!s.feasible) return;
-      models::hzd::WalkerOptions wo;
       s.gain_omega = std::max(o.gain_omega, o.gain_periods / s.gait.step_time);
-      wo.gains = models::control::PdGains::second_order(4, s.gain_omega, 1.0);
-      wo.passive = models::bauer::tree_coupling_force(r.configurations[task / ns].configuration.couplings,
-                                                      s.gait.gait.alpha(2, 0));
-      const models::hzd::FiveLinkWalker walker(biped, s.gait.gait, wo);
-      s.verification = verify_hzd_gait(walker, vo);
+      const auto walker = verification_walker(biped, r.configurations[task / ns].configuration.couplings, s);
+      s.verification = verify_hzd_gait(*walker, vo);
       const Eigen::VectorXcd& mu = s.verification->orbit.floquet.multipliers;
       if (s.verification->orbit.converged && mu.size() > 0) {
         Eigen::Index k = 0;
@@ -355,6 +413,7 @@ BauerStudyResult run_bauer_study(const BauerStudyOptions& o) {
     });
     r.solver_uses.push_back(
         {"bauer full-model verification", vo.solver.rtol, vo.solver.atol, vo.solver.backend, false});
+    if (o.slice_resolution > 0) add_slices(o, biped, r);
   }
   for (auto& c : r.configurations) {
     double ct = 0, es = 0;

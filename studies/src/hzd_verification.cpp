@@ -3,6 +3,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -20,6 +21,45 @@ using models::hzd::FiveLinkWalker;
 [[noreturn]] void fail(const std::string& what, const std::string& expected, double got) {
   throw std::invalid_argument("hzd verification: " + what + ": expected " + expected + ", got " +
                               format_rounded(got, 6));
+}
+
+// The classifier of every basin sample (hzd_verification.hpp): iterates the full model's
+// Poincaré map from x (a state on the impact section whose L1 is l1_start) at most max_steps
+// times. Converged when |L1 − L1*| ≤ tolerance·|L1*| after a return, or (contraction > 0) once
+// it has shrunk to contraction·|l1_start − L1*| after ≥ 2 returns; fell at a failure guard;
+// failed when the integration failed; otherwise not converged.
+HzdBasinSample classify_from(analysis::PoincareMap& map, const FiveLinkWalker& walker, Eigen::VectorXd x,
+                             double l1_start, double l1_star, int max_steps, double tolerance,
+                             double contraction) {
+  HzdBasinSample s;
+  s.l1 = l1_start;
+  for (s.steps = 1; s.steps <= max_steps; ++s.steps) {
+    const analysis::PoincareReturn r = map.evaluate(x);
+    if (!r.ok()) {
+      if (r.failure == analysis::ReturnFailure::kFell && !r.guard_name.empty()) {
+        s.outcome = HzdBasinOutcome::kFell;
+        s.detail = r.guard_name;
+      } else {
+        s.outcome = HzdBasinOutcome::kFailed;
+        s.detail = one_line(r.message);
+      }
+      return s;
+    }
+    x = r.state;
+    const double deviation = std::abs(walker.angular_momentum(x) - l1_star);
+    if (deviation <= tolerance * std::abs(l1_star)) {
+      s.outcome = HzdBasinOutcome::kConverged;
+      return s;
+    }
+    if (contraction > 0.0 && s.steps >= 2 && deviation <= contraction * std::abs(l1_start - l1_star)) {
+      s.outcome = HzdBasinOutcome::kConverged;
+      s.detail = "contracted";
+      return s;
+    }
+  }
+  s.steps = max_steps;
+  s.outcome = HzdBasinOutcome::kNotConverged;
+  return s;
 }
 
 // Full model: the fixed point from the closed form's, its monodromy by both methods.
@@ -242,36 +282,129 @@ analysis::PoincareOptions hzd_map_options(const hybrid::SimulatorOptions& simula
 
 HzdBasinSample classify_hzd_sample(const FiveLinkWalker& walker, analysis::PoincareMap& map, double l1,
                                    double l1_star, int max_steps, double tolerance, double contraction) {
-  HzdBasinSample s;
-  s.l1 = l1;
+  return classify_from(map, walker, walker.surface_state(walker.gait().theta_minus, l1), l1, l1_star,
+                       max_steps, tolerance, contraction);
+}
+
+Eigen::VectorXd hzd_joint_velocity_direction(int joint) {
+  if (joint < 0 || joint > 3) fail("joint", "an actuated Bauer2016 coordinate 0..3", joint);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(10);
+  v.tail(5) = multibody::FiveLinkBiped::bauer_to_tree_matrix().col(joint);
+  return v;
+}
+
+HzdBasinSample classify_hzd_offset_sample(const FiveLinkWalker& walker, analysis::PoincareMap& map, double l1,
+                                          int joint, double offset, double l1_star, int max_steps,
+                                          double tolerance, double contraction) {
+  const Eigen::VectorXd v = hzd_joint_velocity_direction(joint);
   Eigen::VectorXd x = walker.surface_state(walker.gait().theta_minus, l1);
-  for (s.steps = 1; s.steps <= max_steps; ++s.steps) {
-    const analysis::PoincareReturn r = map.evaluate(x);
-    if (!r.ok()) {
-      if (r.failure == analysis::ReturnFailure::kFell && !r.guard_name.empty()) {
-        s.outcome = HzdBasinOutcome::kFell;
-        s.detail = r.guard_name;
-      } else {
-        s.outcome = HzdBasinOutcome::kFailed;
-        s.detail = one_line(r.message);
+  // L1 is linear in q̇: the start's momentum is l1 + offset · L1(q, v_q̇) (exactly l1 at offset 0).
+  Eigen::VectorXd unit = v;
+  unit.head(5) = x.head(5);
+  const double start = l1 + offset * walker.angular_momentum(unit);
+  x += offset * v;
+  HzdBasinSample s = classify_from(map, walker, x, start, l1_star, max_steps, tolerance, contraction);
+  s.l1 = l1;
+  s.offset = offset;
+  return s;
+}
+
+void HzdSliceOptions::validate() const {
+  simulator.validate();
+  if (!(l1_factor_lo > 0.0 && std::isfinite(l1_factor_lo)))
+    fail("slice: l1_factor_lo", "a finite factor > 0 (of L1*)", l1_factor_lo);
+  if (!(l1_factor_hi > l1_factor_lo && std::isfinite(l1_factor_hi)))
+    fail("slice: l1_factor_hi", "a finite factor > l1_factor_lo = " + format_rounded(l1_factor_lo, 6),
+         l1_factor_hi);
+  if (!(std::isfinite(offset_lo) && std::isfinite(offset_hi)))
+    fail("slice: offset_lo, offset_hi", "finite offsets [rad/s]",
+         std::isfinite(offset_lo) ? offset_hi : offset_lo);
+  if (!(offset_hi > offset_lo))
+    fail("slice: offset_hi", "an offset > offset_lo = " + format_rounded(offset_lo, 6) + " [rad/s]",
+         offset_hi);
+  if (l1_points < 2 || l1_points > 1001) fail("slice: l1_points", "an integer in [2, 1001]", l1_points);
+  if (offset_points < 2 || offset_points > 1001)
+    fail("slice: offset_points", "an integer in [2, 1001]", offset_points);
+  if (joint < 0 || joint > 3) fail("slice: joint", "an actuated Bauer2016 coordinate 0..3", joint);
+  if (max_steps < 1 || max_steps > 100000) fail("slice: max_steps", "an integer in [1, 100000]", max_steps);
+  if (!(tolerance > 0.0 && tolerance < 1.0)) fail("slice: tolerance", "in (0, 1)", tolerance);
+  if (!(contraction >= 0.0 && contraction < 1.0)) fail("slice: contraction", "in [0, 1)", contraction);
+  if (!(max_return_time > 0.0 && std::isfinite(max_return_time)))
+    fail("slice: max_return_time", "a finite time > 0 [s]", max_return_time);
+  if (threads < 0) fail("slice: threads", ">= 0 (0: all cores)", threads);
+}
+
+double HzdBasinSlice::converged_fraction() const {
+  return samples.empty() ? 0.0 : static_cast<double>(converged) / static_cast<double>(samples.size());
+}
+
+HzdBasinSlice classify_hzd_slice(const FiveLinkWalker& walker, double l1_star, const HzdSliceOptions& o) {
+  o.validate();
+  if (!(l1_star < 0.0 && std::isfinite(l1_star)))
+    fail("slice: l1_star", "a finite L1* < 0 [kg m²/s] (the walkers step forward)", l1_star);
+  const auto t0 = std::chrono::steady_clock::now();
+  static const char* const kJointNames[] = {"stance hip", "swing hip", "stance knee", "swing knee"};
+  HzdBasinSlice r;
+  r.l1_star = l1_star;
+  r.joint = o.joint;
+  r.joint_name = kJointNames[o.joint];
+  auto axis = [](double lo, double hi, int n) {
+    std::vector<double> a(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) a[i] = lo + (hi - lo) * (static_cast<double>(i) / (n - 1));
+    a.back() = hi;
+    return a;
+  };
+  r.l1_factors = axis(o.l1_factor_lo, o.l1_factor_hi, o.l1_points);
+  r.offsets = axis(o.offset_lo, o.offset_hi, o.offset_points);
+  Eigen::VectorXd unit = hzd_joint_velocity_direction(o.joint);
+  unit.head(5) = walker.surface_state(walker.gait().theta_minus, l1_star).head(5);
+  r.l1_per_offset = walker.angular_momentum(unit);
+  // Index 0 is the fixed point, then the grid row by row.
+  const std::size_t columns = r.l1_factors.size();
+  const long count = 1 + static_cast<long>(columns * r.offsets.size());
+  const int workers = static_cast<int>(std::min<long>(analysis::resolve_threads(o.threads), count));
+  std::vector<std::unique_ptr<analysis::PoincareMap>> maps;
+  for (int w = 0; w < workers; ++w)
+    maps.push_back(std::make_unique<analysis::PoincareMap>(walker.system(), hzd_impact_section(),
+                                                           hzd_map_options(o.simulator, o.max_return_time)));
+  std::vector<HzdBasinSample> all(static_cast<std::size_t>(count));
+  analysis::parallel_for(count, workers, [&](long i, int worker) {
+    const std::size_t k = static_cast<std::size_t>(i - 1);
+    const double l1 = i == 0 ? l1_star : r.l1_factors[k % columns] * l1_star;
+    const double offset = i == 0 ? 0.0 : r.offsets[k / columns];
+    all[static_cast<std::size_t>(i)] =
+        classify_hzd_offset_sample(walker, *maps[static_cast<std::size_t>(worker)], l1, o.joint, offset,
+                                   l1_star, o.max_steps, o.tolerance, o.contraction);
+  });
+  r.fixed_point = all.front();
+  r.samples.assign(all.begin() + 1, all.end());
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const HzdBasinSample& s = r.samples[k];
+    switch (s.outcome) {
+      case HzdBasinOutcome::kConverged: {
+        ++r.converged;
+        const double f = r.l1_factors[k % columns], u = r.offsets[k / columns];
+        auto widen = [](std::optional<std::array<double, 2>>& e, double v) {
+          e = e ? std::array<double, 2>{std::min((*e)[0], v), std::max((*e)[1], v)}
+                : std::array<double, 2>{v, v};
+        };
+        widen(r.l1_factor_extent, f);
+        widen(r.offset_extent, u);
+        break;
       }
-      return s;
-    }
-    x = r.state;
-    const double deviation = std::abs(walker.angular_momentum(x) - l1_star);
-    if (deviation <= tolerance * std::abs(l1_star)) {
-      s.outcome = HzdBasinOutcome::kConverged;
-      return s;
-    }
-    if (contraction > 0.0 && s.steps >= 2 && deviation <= contraction * std::abs(l1 - l1_star)) {
-      s.outcome = HzdBasinOutcome::kConverged;
-      s.detail = "contracted";
-      return s;
+      case HzdBasinOutcome::kFell:
+        ++r.fell;
+        break;
+      case HzdBasinOutcome::kFailed:
+        ++r.failed;
+        break;
+      case HzdBasinOutcome::kNotConverged:
+        ++r.not_converged;
+        break;
     }
   }
-  s.steps = max_steps;
-  s.outcome = HzdBasinOutcome::kNotConverged;
-  return s;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 std::vector<multibody::ContactViolation> hzd_contact_violations(const FiveLinkWalker& walker,

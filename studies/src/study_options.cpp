@@ -85,6 +85,11 @@ const ParameterSchema<BauerStudyOptions>& bauer_study_schema() {
               1000.0)
         .real("gain_periods", &O::gain_periods, "", "... and at least gain_periods / T (0: gain_omega only)",
               0.0, 100.0)
+        .count("slice_resolution", &O::slice_resolution, "",
+               "basin slices L1⁻ × swing-hip rate at 0.3, 1.3, 2.3 m/s: odd points per axis (0: none)", 0,
+               101)
+        .real("slice_offset", &O::slice_offset, "rad/s", "basin slices: swing-hip velocity offsets ± this",
+              kPositive, 100.0)
         .count("threads", &O::threads, "", "worker threads (0: all cores)", 0, 1024)
         .include(&O::nlp, nlp)
         .include(&O::verification, verify);

@@ -31,6 +31,8 @@ studies::BauerStudyOptions small(int threads) {
   o.verification.basin = false;
   o.verification.threads = 1;
   o.threads = threads;
+  o.slice_speeds = {1.2};  // one small basin slice per robot (hzd_basin_slice_test.cpp tests the grid)
+  o.slice_resolution = 3;
   return o;
 }
 
@@ -94,6 +96,29 @@ TEST(BauerStudy, OptimizedGaitsAreStableOnTheFullModel) {
     }
 }
 
+// The basin slices are computed at the slice speeds only, with the verification's rules, on the
+// verification's search interval (no 1-D edges: basin off), and their fixed point converges.
+TEST(BauerStudy, SlicesAtTheSliceSpeeds) {
+  const auto& r = result();
+  const auto o = small(2);
+  for (const auto& c : r.configurations) {
+    EXPECT_FALSE(c.at(1.0)->slice.has_value()) << c.configuration.id;
+    const auto* s = c.at(1.2);
+    ASSERT_TRUE(s->slice.has_value()) << c.configuration.id;
+    const auto& sl = *s->slice;
+    EXPECT_EQ(sl.samples.size(), 9u);
+    EXPECT_EQ(sl.l1_star, *s->verification->l1_star);
+    EXPECT_EQ(sl.l1_factors.front(), o.verification.basin_upper);
+    EXPECT_EQ(sl.l1_factors.back(), o.verification.basin_lower);
+    EXPECT_EQ(sl.offsets.front(), -o.slice_offset);
+    EXPECT_EQ(sl.offsets[1], 0.0);
+    EXPECT_EQ(sl.joint_name, "swing hip");
+    EXPECT_EQ(sl.fixed_point.outcome, studies::HzdBasinOutcome::kConverged) << sl.fixed_point.label();
+  }
+  ASSERT_FALSE(r.solver_uses.empty());
+  EXPECT_EQ(r.solver_uses.back().purpose, "bauer basin slices");
+}
+
 TEST(BauerStudy, CouplingLowersTheCostOfTransport) {
   const auto& r = result();
   for (double v : {1.0, 1.2})
@@ -148,6 +173,17 @@ TEST(BauerStudy, RejectsBadOptions) {
   EXPECT_THROW(studies::run_bauer_study(o), std::invalid_argument);
   o = small(1);
   o.configurations.clear();
+  EXPECT_THROW(studies::run_bauer_study(o), std::invalid_argument);
+  for (int resolution : {1, 4, 103}) {
+    o = small(1);
+    o.slice_resolution = resolution;
+    EXPECT_THROW(studies::run_bauer_study(o), std::invalid_argument) << resolution;
+  }
+  o = small(1);
+  o.slice_offset = 0.0;
+  EXPECT_THROW(studies::run_bauer_study(o), std::invalid_argument);
+  o = small(1);
+  o.slice_speeds = {-1.0};
   EXPECT_THROW(studies::run_bauer_study(o), std::invalid_argument);
 }
 

@@ -5,7 +5,8 @@
 /// the paper's optimum (k = 2250 N m/rad, i = 0.364), each gait found by SLSQP with exact
 /// gradients (models/bauer/gait_problem.hpp, analysis/nonlinear_program.hpp), warm-started from
 /// the neighbouring speed, then verified on the full 10-state model (fixed point, all
-/// multipliers, contact conditions along the orbit, basin edges by bisection).
+/// multipliers, contact conditions along the orbit, basin edges by bisection), and at 0.3, 1.3
+/// and 2.3 m/s a two-dimensional slice of the full model's basin (L1⁻ × swing-hip rate error).
 ///
 /// Claims (ids bauer.<config>.*, tolerances fixed here before any comparison; Sec. 4.1 numbers
 /// of the paper): the mean c̄_T and ē_stat over the 10 midpoints 0.4 … 2.2 m/s (eq. (74)), the
@@ -91,7 +92,18 @@ struct BauerStudyOptions {
   /// impact, also for the short steps (T ≈ 0.11 s) of the coupled robot.
   double gain_omega = 20.0;  ///< [rad/s]
   double gain_periods = 5.0;
-  int threads = 0;  ///< 0: all cores
+  /// Two-dimensional full-model basin slices (classify_hzd_slice, hzd_verification.hpp; Stride
+  /// issue 14, Bauer2016 Sec. 4.4), computed after the verification at these speeds [m/s] for
+  /// every configuration whose gait was verified and whose full-model orbit converged: L1⁻ ×
+  /// swing-hip velocity offset on the impact section, by the verification's basin rules
+  /// (basin_steps, basin_tolerance, basin_contraction, max_return_time, basin tolerances).
+  std::vector<double> slice_speeds{0.3, 1.3, 2.3};
+  /// Grid points per axis, odd so that offset 0 and the middle column are on the grid (0: no
+  /// slices). The L1⁻ axis spans the full model's 1-D basin edges widened by a fifth of their
+  /// width on each side (the verification's search interval without edges).
+  int slice_resolution = 21;
+  double slice_offset = 5.0;  ///< the offset axis is [−slice_offset, slice_offset] [rad/s]
+  int threads = 0;            ///< 0: all cores
   /// \throws std::invalid_argument naming the offending option.
   void validate() const;
   /// validate() (every option is a setting; kept for the study registry).
@@ -125,6 +137,8 @@ struct BauerSpeedResult {
   /// ω = 20 rad/s, ζ = 1: they decide whether the full closed loop is stable at all).
   std::optional<double> zd_multiplier, max_abs_multiplier;
   double gain_omega = 0;  ///< ω of the verification's PD gains [rad/s]
+  /// The basin slice at this speed (BauerStudyOptions::slice_speeds); empty when not computed.
+  std::optional<HzdBasinSlice> slice;
 };
 
 /// One robot over all speeds.

@@ -31,6 +31,11 @@
 /// moves inwards: by 7e-5 |L1*| (Bauer) and 3e-5 |L1*| (RABBIT) for the shipped test gaits at
 /// 3 s. With 6 s and edge_tolerance 1e-6 all four edges of the shipped gaits agree with the
 /// closed form (eqs. (63)-(65)) to 5e-7 |L1*| (hzd_verification_test.cpp).
+///
+/// Basin slice (Stride issue 14, Bauer2016 Sec. 4.4). `classify_hzd_slice` classifies a grid on
+/// the impact section spanned by L1⁻ (as above) and one transverse direction the closed form
+/// cannot see: an offset [rad/s] of one actuated joint's velocity at touchdown (by default the
+/// swing hip's, a pure tracking-rate error ẏ2), by the same classifier as the basin edges.
 
 #include <array>
 #include <optional>
@@ -48,9 +53,11 @@ namespace stride::studies {
 /// Outcome of one basin sample.
 enum class HzdBasinOutcome { kConverged, kFell, kFailed, kNotConverged };
 
-/// One basin sample: L1⁻ on the manifold at θ⁻ and what the full model made of it.
+/// One basin sample: L1⁻ on the manifold at θ⁻ (plus, in a slice, a joint-velocity offset) and
+/// what the full model made of it.
 struct HzdBasinSample {
-  double l1 = 0.0;  ///< L1⁻ [kg m²/s]
+  double l1 = 0.0;      ///< L1⁻ of the manifold state the sample starts from [kg m²/s]
+  double offset = 0.0;  ///< slices: the joint-velocity offset on top of it [rad/s] (0: on the manifold)
   HzdBasinOutcome outcome = HzdBasinOutcome::kNotConverged;
   std::string detail;  ///< the failure guard (kFell) or the failure message (kFailed)
   int steps = 0;       ///< returns taken
@@ -134,10 +141,96 @@ analysis::Section hzd_impact_section();
 analysis::PoincareOptions hzd_map_options(const hybrid::SimulatorOptions& simulator, double max_time = 3.0);
 
 /// Classifies one basin sample (file comment): from walker.surface_state(θ⁻, l1), at most
-/// `max_steps` returns of `map`, converged when |L1 − l1_star| ≤ tolerance·|l1_star|.
+/// `max_steps` returns of `map`, converged when |L1 − l1_star| ≤ tolerance·|l1_star| (or, with
+/// contraction > 0, once |L1 − l1_star| ≤ contraction·|l1 − l1_star| after ≥ 2 returns).
 HzdBasinSample classify_hzd_sample(const models::hzd::FiveLinkWalker& walker, analysis::PoincareMap& map,
                                    double l1, double l1_star, int max_steps, double tolerance,
                                    double contraction = 0.0);
+
+/// The transverse direction of a basin slice (classify_hzd_slice): the state change of a unit
+/// velocity of Bauer2016 actuated coordinate `joint` (q_J index 0 stance hip, 1 swing hip, 2
+/// stance knee, 3 swing knee, eq. (3)), v = [0; H e_joint] in tree coordinates (H =
+/// FiveLinkBiped::bauer_to_tree_matrix()): positions and the other Bauer velocities unchanged, so
+/// a state on the impact section stays on it (the touchdown guard depends on q only).
+/// \throws std::invalid_argument for joint outside 0..3.
+Eigen::VectorXd hzd_joint_velocity_direction(int joint);
+
+/// Classifies one off-manifold sample by the rules of classify_hzd_sample (the same code): from
+/// x0 = walker.surface_state(θ⁻, l1) + offset · hzd_joint_velocity_direction(joint), with the
+/// contraction rule measured against the start's |L1(x0) − l1_star| = |l1 + offset·c − l1_star|
+/// (c = L1 of the direction, L1 being linear in q̇). offset = 0 gives classify_hzd_sample's
+/// result exactly. `offset` in rad/s. \throws std::invalid_argument for joint outside 0..3.
+HzdBasinSample classify_hzd_offset_sample(const models::hzd::FiveLinkWalker& walker,
+                                          analysis::PoincareMap& map, double l1, int joint, double offset,
+                                          double l1_star, int max_steps, double tolerance,
+                                          double contraction = 0.0);
+
+// ---- two-dimensional basin slice (Bauer2016 Sec. 4.4; Stride issue 14)
+
+/// Validated input of classify_hzd_slice.
+struct HzdSliceOptions {
+  hybrid::SimulatorOptions simulator;  ///< integration settings of every sample (tolerances resolved)
+  /// Axis (a), columns: L1⁻ = f · L1* for n_l1 factors f equally spaced on [l1_factor_lo,
+  /// l1_factor_hi] (0 < lo < hi; L1* < 0, so a larger factor is a faster step).
+  double l1_factor_lo = 0.5, l1_factor_hi = 1.5;
+  int l1_points = 11;
+  /// Axis (b), rows: offsets [rad/s] of the velocity of Bauer2016 actuated coordinate `joint`
+  /// (hzd_joint_velocity_direction; counter-clockwise positive, eq. (3)), equally spaced on
+  /// [offset_lo, offset_hi] (lo < hi). Odd offset_points with offset_lo = −offset_hi put 0 on a row.
+  /// Default 1, the swing hip: the swing leg touches down still rotating relative to the trunk,
+  /// a pure output-rate error ẏ2 = −offset (y = h_r − q_J) that the PD law corrects with large
+  /// torques right after the impact. The swing knee (3) is the other pure one, but it barely
+  /// matters: on the shipped Bauer test gait ∂L1/∂q̇4 = −0.025 kg m²/s per rad/s and the slice is
+  /// unchanged to ±10 rad/s, while the swing hip (−0.91) closes the basin within ±3 rad/s.
+  int joint = 1;
+  double offset_lo = -3.0, offset_hi = 3.0;
+  int offset_points = 11;
+  int max_steps = 60;            ///< returns per sample at most
+  double tolerance = 1e-4;       ///< converged when |L1 − L1*| ≤ this · |L1*| after a return
+  double contraction = 0.0;      ///< the contraction rule of HzdVerificationOptions::basin_contraction
+  double max_return_time = 3.0;  ///< longest return [s]; longer counts as failed
+  int threads = 0;               ///< workers (0: all cores); the result does not depend on it
+  /// \throws std::invalid_argument naming the offending option ("what: expected X, got Y").
+  void validate() const;
+};
+
+/// A basin slice: the outcome of every grid sample (off the manifold by a joint-velocity offset).
+struct HzdBasinSlice {
+  double l1_star = 0.0;            ///< the reference L1* [kg m²/s]
+  int joint = 1;                   ///< the offset joint (Bauer2016 q_J index)
+  std::string joint_name;          ///< "stance hip", "swing hip", "stance knee", "swing knee"
+  std::vector<double> l1_factors;  ///< columns: L1⁻/L1*, ascending
+  std::vector<double> offsets;     ///< rows: q̇_joint offsets [rad/s], ascending
+  /// Row-major: samples[r · l1_factors.size() + c] at offsets[r], L1⁻ = l1_factors[c] · L1*.
+  std::vector<HzdBasinSample> samples;
+  HzdBasinSample fixed_point;  ///< the sample at (L1*, offset 0)
+  /// ∂L1/∂q̇_joint on the section at θ⁻ [kg m²/s per rad/s]: a sample's start has
+  /// L1 = L1⁻ + offset · l1_per_offset (L1 is linear in q̇ at fixed q).
+  double l1_per_offset = 0.0;
+  int converged = 0, fell = 0, failed = 0, not_converged = 0;  ///< counts over `samples`
+  /// Extent of the converged samples along each axis: [min, max] of their L1⁻/L1* and of their
+  /// offsets [rad/s]; empty when none converged.
+  std::optional<std::array<double, 2>> l1_factor_extent, offset_extent;
+  double seconds = 0.0;  ///< wall time [s]
+  [[nodiscard]] const HzdBasinSample& at(std::size_t row, std::size_t column) const {
+    return samples[row * l1_factors.size() + column];
+  }
+  /// converged / samples.size() (0 for an empty grid).
+  [[nodiscard]] double converged_fraction() const;
+};
+
+/// A two-dimensional slice of the full model's basin on the impact section (Bauer2016 Sec. 4.4
+/// gives the closed form's basin only along L1⁻, eqs. (62)-(65); off the zero-dynamics manifold
+/// only the full model has an answer). Every grid sample starts at the manifold state at θ⁻ with
+/// momentum L1⁻ = f · l1_star plus a velocity offset of one actuated joint (options.joint),
+/// positions unchanged: a touchdown with a tracking error ẏ (for the swing joints ẏ = −offset ·
+/// e_joint with y = 0 and θ̇ unchanged; the stance joints change θ̇ too). Each is classified by
+/// classify_hzd_offset_sample (the 1-D basin's rules: the same section, failure guards, tolerance
+/// and contraction rule, on one PoincareMap per worker); the row at offset 0 is the 1-D basin's
+/// classification of those L1⁻. \throws std::invalid_argument for invalid options or an l1_star
+/// that is not finite and negative.
+HzdBasinSlice classify_hzd_slice(const models::hzd::FiveLinkWalker& walker, double l1_star,
+                                 const HzdSliceOptions& options);
 
 /// Contact and posture violations (Bauer2016 eqs. (21)-(24)) along a run of `walker`, sampled
 /// every `dt` [s] between the events, plus every impact of the run.
