@@ -100,7 +100,8 @@ struct BauerStudyOptions {
   std::vector<double> slice_speeds{0.3, 1.3, 2.3};
   /// Grid points per axis, odd so that offset 0 and the middle column are on the grid (0: no
   /// slices). The L1⁻ axis spans the full model's 1-D basin edges widened by a fifth of their
-  /// width on each side (the verification's search interval without edges).
+  /// width on each side (the verification's search interval without edges). The default 21 (6 ×
+  /// 441 samples) adds 40 s to the study (measured on 2 shared cores: 304 s → 362 s in all).
   int slice_resolution = 21;
   double slice_offset = 5.0;  ///< the offset axis is [−slice_offset, slice_offset] [rad/s]
   int threads = 0;            ///< 0: all cores
