@@ -269,7 +269,8 @@ def reduced_scenarios(o):
     with open(os.path.join(scen, "bauer_structure.toml"), "a") as f:
         f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\npaper_beta = 0\n")
     with open(os.path.join(scen, "bauer2016.toml"), "a") as f:
-        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n")
+        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n"
+                "slice_resolution = 0\n")
     with open(os.path.join(scen, "farrell.toml"), "a") as f:
         f.write("# reduced for the CLI tests (cli_test.py)\nn_samples = 31\ncase1_grid = 0\nmax_evaluations = 60\n")
     return scen
