@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "stride/analysis/parallel.hpp"
@@ -74,6 +75,11 @@ void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& 
                        std::to_string(row.record.evaluations) + " outer evaluations (" + row.record.status +
                        "); Table 3 row read " + t.reading;
     if (!row.ours.ct_mean) note += "; an inner optimization found no feasible gait at some speed";
+    int rescued = 0;
+    for (const auto& sp : row.ours.speeds) rescued += sp.start.rfind("uncoupled optimum", 0) == 0 ? 1 : 0;
+    if (rescued > 0)
+      note += "; " + std::to_string(rescued) +
+              " speed(s) re-solved from the uncoupled optimum (the warm-start chain failed)";
     r.claims.push_back(make_claim(id + ".ct_mean", sc, "c̄_T with " + t.label + " (Table 3)", t.paper_ct_mean,
                                   row.ours.ct_mean, "", 0.15, note));
     r.claims.push_back(make_claim(id + ".saving", sc, "saving Δc̄_T/c̄_T0 of " + t.label + " (Table 3)",
@@ -112,6 +118,29 @@ void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& 
             (r.pair->ct_mean ? format_rounded(*r.pair->ct_mean, 5) : std::string("—")) + ", with lt_lt " +
             (r.triple->ct_mean ? format_rounded(*r.triple->ct_mean, 5) : std::string("—"))));
   }
+  // Sec. 4.2, eqs. (82)-(84): with i = 0 the shank couplings reduce to the thigh coupling (ls_ls
+  // exactly, lt1_ls2 with φ0 = 0 as two springs of k/2), so their optima can be no worse than
+  // lt_lt's: the thigh coupling adds nothing beyond them.
+  const StructureRow* rows[3] = {nullptr, nullptr, nullptr};
+  for (const StructureRow& row : r.rows) {
+    if (row.record.c.joint_damping != 0.0) continue;
+    if (row.record.c.topology == "lt_lt_lin") rows[0] = &row;
+    if (row.record.c.topology == "ls_ls_lin") rows[1] = &row;
+    if (row.record.c.topology == "lt1_ls2_lin") rows[2] = &row;
+  }
+  if (rows[0] && rows[1] && rows[2]) {
+    std::optional<double> excess;
+    if (rows[0]->ours.ct_mean && rows[1]->ours.ct_mean && rows[2]->ours.ct_mean)
+      excess = std::min(*rows[1]->ours.ct_mean, *rows[2]->ours.ct_mean) / *rows[0]->ours.ct_mean - 1.0;
+    r.claims.push_back(bound_claim(
+        "bauer.table3.thigh_subsumed", sc,
+        "Sec. 4.2: the best shank coupling (ls_ls or lt1_ls2, which contain lt_lt at i = 0) beats lt_lt: "
+        "min c̄_T / c̄_T(lt_lt) − 1 < 0",
+        excess, 0.0, "",
+        "linear rows at our β, recomputed at " + res +
+            "; the torque identities at i = 0 are tested "
+            "(bauer_structure_test.cpp)"));
+  }
   // Sec. 4.3: ls_ls re-optimized with d_J = 8 N m s/rad.
   const StructureRow* damped = nullptr;
   const StructureRow* undamped = nullptr;
@@ -141,6 +170,54 @@ void add_claims(const BauerStructureStudyOptions& o, BauerStructureStudyResult& 
         "absolute saving Δc̄_T with d_J = 8 over the one without damping (Figs. 23–24: about the same)", 1.0,
         ratio, "", 0.2,
         "the paper states 'depends only weakly on the joint damping'; read as a ratio of 1 ± 0.2"));
+  }
+}
+
+// A coupled robot's chain starts from the uncoupled test gait at 1.0 m/s; where a stiff coupling
+// leaves a speed (or the whole chain) without a feasible gait, re-solve that speed from the
+// uncoupled optimum at the same speed and joint damping, and recompute the means.
+void rescue_from_baseline(const BauerStudyOptions& b, BauerStudyResult& all) {
+  std::vector<std::pair<std::size_t, std::size_t>> failed;
+  for (std::size_t c = 0; c < all.configurations.size(); ++c) {
+    const auto& cfg = all.configurations[c];
+    if (cfg.configuration.id.rfind("noec", 0) == 0) continue;
+    for (std::size_t k = 0; k < cfg.speeds.size(); ++k)
+      if (!cfg.speeds[k].feasible) failed.emplace_back(c, k);
+  }
+  const auto biped = std::make_shared<const models::multibody::FiveLinkBiped>();
+  analysis::parallel_for(static_cast<long>(failed.size()), b.threads, [&](long task, int) {
+    auto& cfg = all.configurations[failed[static_cast<std::size_t>(task)].first];
+    BauerSpeedResult& s = cfg.speeds[failed[static_cast<std::size_t>(task)].second];
+    const double damping = cfg.configuration.couplings.joint_damping;
+    const BauerConfigurationResult* base =
+        all.find(damping == 0.0 ? "noec" : StructureCase{"noec", damping}.id());
+    const BauerSpeedResult* seed = base ? base->at(s.speed) : nullptr;
+    if (!seed || !seed->feasible) return;
+    models::bauer::GaitProblemSpec spec;
+    spec.biped = biped;
+    spec.couplings = cfg.configuration.couplings;
+    spec.degree = b.degree;
+    spec.n_theta = b.n_theta;
+    spec.target_speed = s.speed;
+    const models::bauer::GaitProblem problem(spec);
+    BauerGaitSolve r = optimize_bauer_gait(problem, problem.parameters(seed->gait.gait), b.nlp);
+    ++s.solves;
+    if (!r.feasible) return;
+    s.nlp = std::move(r.nlp);
+    s.gait = std::move(r.gait);
+    s.feasible = true;
+    s.start = "uncoupled optimum at this speed (the chain found no feasible gait)";
+  });
+  for (auto& cfg : all.configurations) {
+    double ct = 0, es = 0;
+    bool ok = !cfg.speeds.empty();
+    for (const auto& s : cfg.speeds) {
+      ok = ok && s.feasible;
+      ct += s.gait.energies.c_t;
+      es += s.gait.energies.e_stat;
+    }
+    cfg.ct_mean = ok ? std::optional<double>(ct / static_cast<double>(cfg.speeds.size())) : std::nullopt;
+    cfg.estat_mean = ok ? std::optional<double>(es / static_cast<double>(cfg.speeds.size())) : std::nullopt;
   }
 }
 
@@ -190,6 +267,7 @@ BauerStructureStudyResult run_bauer_structure_study(const BauerStructureStudyOpt
     b.configurations.push_back({"triple", "ls_ls + lt1_ls2 + lt_lt (each at our β)", triple});
   }
   BauerStudyResult all = run_bauer_study(b);
+  rescue_from_baseline(b, all);
   BauerStructureStudyResult r;
   auto take = [&all](const std::string& id) -> BauerConfigurationResult {
     const BauerConfigurationResult* c = all.find(id);

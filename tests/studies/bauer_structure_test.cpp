@@ -37,6 +37,22 @@ TEST(Table3, RowsAreConsistentWithTheUncoupledCostAndTheStatedSavings) {
   EXPECT_THROW(find_topology("ls_ls"), std::invalid_argument);
 }
 
+TEST(Table3, ShankCouplingsWithoutKneeRatioAreTheThighCoupling) {
+  // Bauer2016 eqs. (82)-(84): with i = 0, ls_ls is lt_lt exactly, and lt1_ls2 with φ0 = 0 is two
+  // springs on ±(q2 − q1), i.e. lt_lt with twice the stiffness (the Sec. 4.2 argument).
+  using models::bauer::Coupling;
+  using models::bauer::CouplingParameters;
+  const CouplingParameters thighs{Coupling::kThighThigh, 800.0, 1.0, 0.0, 1.0};
+  const CouplingParameters shanks{Coupling::kShankShank, 800.0, 1.0, 0.0, 0.0};
+  const CouplingParameters cross{Coupling::kThighShankCross, 400.0, 1.0, 0.0, 0.0};
+  for (int k = 0; k < 5; ++k) {
+    const models::bauer::BauerVector<double> q = models::bauer::BauerVector<double>::Random();
+    const auto t = models::bauer::coupling_torque(thighs, q);
+    EXPECT_LT((models::bauer::coupling_torque(shanks, q) - t).norm(), 1e-12 * (1 + t.norm()));
+    EXPECT_LT((models::bauer::coupling_torque(cross, q) - t).norm(), 1e-12 * (1 + t.norm()));
+  }
+}
+
 StructureSearchOptions small(const fs::path& checkpoint = {}) {
   StructureSearchOptions o;
   o.cases = {{"lt_lt_lin", 0.0}};
