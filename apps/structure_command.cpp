@@ -98,14 +98,20 @@ void check_writable(const std::filesystem::path& out) {
 // an exception on all of them.
 studies::StructureTaskRunner mpi_structure_runner(int rank, int size, int threads) {
   const studies::StructureTaskRunner local = studies::thread_task_runner(threads);
-  return [=](long n, const std::function<std::vector<double>(long)>& task) {
-    std::vector<long> mine;
-    for (long i = rank; i < n; i += size) mine.push_back(i);
+  return [=](long n, const std::function<std::vector<double>(long)>& task, const std::vector<double>& cost) {
+    // The same assignment on every rank: longest first to the least loaded rank.
+    std::vector<double> c = cost;
+    c.resize(static_cast<std::size_t>(std::max(0L, n)), 1.0);
+    const std::vector<std::vector<long>> share = studies::assign_by_cost(c, size);
+    const std::vector<long>& mine = share[static_cast<std::size_t>(rank)];
+    std::vector<double> my_cost;
+    for (const long i : mine) my_cost.push_back(c[static_cast<std::size_t>(i)]);
     std::string error;
     std::vector<std::vector<double>> results;
     try {
-      results = local(static_cast<long>(mine.size()),
-                      [&](long j) { return task(mine[static_cast<std::size_t>(j)]); });
+      results = local(
+          static_cast<long>(mine.size()), [&](long j) { return task(mine[static_cast<std::size_t>(j)]); },
+          my_cost);
     } catch (const std::exception& e) {
       error = e.what();
     }
@@ -121,13 +127,13 @@ studies::StructureTaskRunner mpi_structure_runner(int rank, int size, int thread
     std::vector<double> all(static_cast<std::size_t>(offsets.back() + lengths.back()));
     MPI_Allgatherv(pack.data(), length, MPI_DOUBLE, all.data(), lengths.data(), offsets.data(), MPI_DOUBLE,
                    MPI_COMM_WORLD);
-    std::vector<std::vector<double>> out(static_cast<std::size_t>(std::max(0L, n)));
+    std::vector<std::vector<double>> out(c.size());
     for (int q = 0; q < size; ++q) {
       std::size_t k = static_cast<std::size_t>(offsets[q]);
       if (all[k++] == 0.0)
         throw std::runtime_error(q == rank ? error
                                            : "an inner optimization failed on MPI rank " + std::to_string(q));
-      for (long i = q; i < n; i += size) {
+      for (const long i : share[static_cast<std::size_t>(q)]) {
         const auto len = static_cast<std::size_t>(all[k++]);
         out[static_cast<std::size_t>(i)].assign(all.begin() + static_cast<long>(k),
                                                 all.begin() + static_cast<long>(k + len));

@@ -2,6 +2,8 @@
 // optimizations per speed). See bauer_structure.hpp for the rules that keep it deterministic.
 #include "stride/studies/bauer_structure.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -40,11 +42,42 @@ analysis::NlpOptions StructureSearchOptions::default_nlp() {
   return o;
 }
 
+std::vector<long> tasks_by_cost(const std::vector<double>& cost) {
+  std::vector<long> order(cost.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<long>(i);
+  std::stable_sort(order.begin(), order.end(), [&cost](long a, long b) {
+    return cost[static_cast<std::size_t>(a)] > cost[static_cast<std::size_t>(b)];
+  });
+  return order;
+}
+
+std::vector<std::vector<long>> assign_by_cost(const std::vector<double>& cost, int workers) {
+  std::vector<std::vector<long>> out(static_cast<std::size_t>(std::max(1, workers)));
+  std::vector<double> load(out.size(), 0.0);
+  for (const long i : tasks_by_cost(cost)) {
+    const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    out[w].push_back(i);
+    load[w] += cost[static_cast<std::size_t>(i)];
+  }
+  return out;
+}
+
 StructureTaskRunner thread_task_runner(int threads) {
-  analysis::resolve_threads(threads);
-  return [threads](long n, const std::function<std::vector<double>(long)>& task) {
+  const int workers = analysis::resolve_threads(threads);
+  return [workers](long n, const std::function<std::vector<double>(long)>& task,
+                   const std::vector<double>& cost) {
     std::vector<std::vector<double>> out(static_cast<std::size_t>(std::max(0L, n)));
-    analysis::parallel_for(n, threads, [&](long i, int) { out[static_cast<std::size_t>(i)] = task(i); });
+    std::vector<double> c = cost;
+    c.resize(out.size(), 1.0);
+    const std::vector<long> order = tasks_by_cost(c);
+    std::atomic<std::size_t> next{0};
+    // Dynamic: each worker takes the next most expensive task (results do not depend on it).
+    analysis::parallel_for(std::min<long>(workers, n), workers, [&](long, int) {
+      for (std::size_t k = next++; k < order.size(); k = next++) {
+        const auto i = static_cast<std::size_t>(order[k]);
+        out[i] = task(order[k]);
+      }
+    });
     return out;
   };
 }
@@ -101,6 +134,7 @@ std::uint64_t identity_hash(const StructureSearchOptions& o) {
 struct Baseline {
   std::vector<Eigen::VectorXd> p;
   std::vector<std::vector<double>> q_mean;  // per speed: mean Bauer configuration over the step
+  std::vector<double> cost;                 // per speed: SLSQP evaluations of the solve
   double ct_mean = kInf;
 };
 
@@ -127,6 +161,7 @@ Baseline compute_baseline(const StructureSearchOptions& o, double damping) {
     return GaitProblem(spec);
   }();
   for (const BauerSpeedResult& s : r.configurations[0].speeds) {
+    out.cost.push_back(std::max(1, s.nlp.evaluations));
     if (!s.feasible) {
       ok = false;
       out.p.emplace_back();
@@ -246,6 +281,7 @@ class CaseObjective {
         checkpoint_(checkpoint),
         runner_(runner) {
     seeds_ = base.p;
+    costs_ = base.cost;
   }
 
   std::vector<double> operator()(const std::vector<Eigen::VectorXd>& points) {
@@ -268,12 +304,17 @@ class CaseObjective {
     if (!pending.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
       const auto seeds = seeds_;
-      const auto results = runner_(static_cast<long>(pending.size() * ns), [&](long task) {
-        const std::size_t k = pending[static_cast<std::size_t>(task) / ns],
-                          s = static_cast<std::size_t>(task) % ns;
-        const CouplingSet set = t_.coupling_set(t_.parameters(points[k], t_.paper), c_.joint_damping);
-        return inner_solve(o_, set, o_.speeds[s], seeds[s], base_.p[s]);
-      });
+      std::vector<double> cost(pending.size() * ns);
+      for (std::size_t task = 0; task < cost.size(); ++task) cost[task] = costs_[task % ns];
+      const auto results = runner_(
+          static_cast<long>(pending.size() * ns),
+          [&](long task) {
+            const std::size_t k = pending[static_cast<std::size_t>(task) / ns],
+                              s = static_cast<std::size_t>(task) % ns;
+            const CouplingSet set = t_.coupling_set(t_.parameters(points[k], t_.paper), c_.joint_damping);
+            return inner_solve(o_, set, o_.speeds[s], seeds[s], base_.p[s]);
+          },
+          cost);
       for (std::size_t j = 0; j < pending.size(); ++j) {
         StructureEvaluation& e = evals[pending[j]];
         e.x = points[pending[j]];
@@ -285,6 +326,7 @@ class CaseObjective {
           e.ct.push_back(r[1]);
           e.estat.push_back(r[2]);
           e.inner_evaluations += static_cast<int>(r[3]);
+          e.cost.push_back(std::max(1.0, r[3]));
           e.p.emplace_back(
               Eigen::Map<const Eigen::VectorXd>(r.data() + 4, static_cast<Eigen::Index>(r.size() - 4)));
           ct += r[1];
@@ -307,6 +349,7 @@ class CaseObjective {
         best_key_ = point_key(c_.id(), method_, e.x);
         for (std::size_t s = 0; s < ns; ++s)
           if (e.feasible[s]) seeds_[s] = e.p[s];
+        if (e.cost.size() == ns) costs_ = e.cost;  // the next batch starts from these optima
       }
       if (o_.progress)
         o_.progress(c_.id() + " " + method_ + " #" + std::to_string(count_) + ": " +
@@ -333,6 +376,7 @@ class CaseObjective {
   detail::StructureCheckpoint* checkpoint_;
   const StructureTaskRunner& runner_;
   std::vector<Eigen::VectorXd> seeds_;
+  std::vector<double> costs_;  // work estimate per speed (SLSQP evaluations), for load balancing
   std::map<std::string, StructureEvaluation> memory_;
   double best_ = kInf;
   std::string best_key_;

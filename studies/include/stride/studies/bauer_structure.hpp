@@ -83,11 +83,19 @@ const StructureTopology& find_topology(const std::string& id);
 /// Table 3's uncoupled c̄_T = 0.06540.
 inline constexpr double kTable3UncoupledCt = 0.06540;
 
-/// Runs task(i) for every i in [0, n) and returns the results in index order. The thread runner
-/// uses analysis::parallel_for; an MPI runner (apps/) runs a share per rank and gathers.
+/// Runs task(i) for every i in [0, n) and returns the results in index order. `cost` (n
+/// entries, any positive scale) estimates each task's work, for load balancing only: a task's
+/// result never depends on where or in which order it runs. The thread runner hands the tasks
+/// out dynamically, most expensive first; an MPI runner (apps/) assigns them to ranks by the
+/// same estimates (longest first, to the least loaded rank) and gathers.
 using StructureTaskRunner = std::function<std::vector<std::vector<double>>(
-    long n, const std::function<std::vector<double>(long)>& task)>;
-/// analysis::parallel_for over `threads` workers (0: all cores).
+    long n, const std::function<std::vector<double>(long)>& task, const std::vector<double>& cost)>;
+/// The order in which to start the tasks: by decreasing cost, ties by index.
+std::vector<long> tasks_by_cost(const std::vector<double>& cost);
+/// Longest-processing-time assignment of the tasks to `workers`: each task, by decreasing cost,
+/// goes to the worker with the least total cost so far (ties: the lowest worker).
+std::vector<std::vector<long>> assign_by_cost(const std::vector<double>& cost, int workers);
+/// Dynamic scheduling over `threads` workers (0: all cores).
 StructureTaskRunner thread_task_runner(int threads);
 
 /// One search: a topology at a joint damping.
@@ -128,6 +136,7 @@ struct StructureEvaluation {
   std::vector<char> feasible;          ///< per speed
   std::vector<Eigen::VectorXd> p;      ///< inner optima per speed (GaitProblem parameters)
   int inner_evaluations = 0;           ///< SLSQP model evaluations of the 10 solves
+  std::vector<double> cost;  ///< per speed: SLSQP evaluations, for load balancing (empty from a checkpoint)
   bool from_checkpoint = false;
 };
 
