@@ -14,6 +14,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -266,8 +267,13 @@ def reduced_scenarios(o):
         if name.endswith(".toml"):
             shutil.copy(os.path.join(src, name), scen)
     shutil.copytree(os.path.join(src, "results"), os.path.join(scen, "results"))
-    with open(os.path.join(scen, "bauer_structure.toml"), "a") as f:
-        f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\npaper_beta = 0\n")
+    path = os.path.join(scen, "bauer_structure.toml")
+    with open(path) as f:
+        text = f.read()
+    text = re.sub(r"(?m)^degree = .*$", "degree = 6", text)
+    text = re.sub(r"(?m)^n_theta = .*$", "n_theta = 101", text)
+    with open(path, "w") as f:
+        f.write(text + "# reduced for the CLI tests (cli_test.py)\npaper_beta = 0\n")
     with open(os.path.join(scen, "bauer2016.toml"), "a") as f:
         f.write("# reduced for the CLI tests (cli_test.py)\ndegree = 6\nn_theta = 101\nbasin = 0\n"
                 "slice_resolution = 0\n")

@@ -18,7 +18,7 @@ import sys
 import time
 
 TIMEOUT_S = 600
-SHORT = ["bauer-structure", "--cases", "lt_lt_lin", "--inner-evaluations", "80", "--max-evaluations", "9",
+SHORT = ["bauer-structure", "--cases", "lt_lt_lin", "--inner-evaluations", "150", "--max-evaluations", "9",
          "--initial-step", "0.4", "--mesh-tolerance", "0.1", "--nlopt", "none"]
 
 
