@@ -62,9 +62,12 @@ StudyOutput render_bauer_structure_study(const StudyContext& ctx,
      << rec.inner_evaluations << " evaluations, mesh tolerance " << format_rounded(rec.mesh_tolerance, 3)
      << "). RECOMPUTED in this run: every c̄_T below except the column \"c̄_T at search\" — the inner loop "
         "(SLSQP chains from the test gait, as the Sec. 4.1 study) at our β and at Table 3's β, at n_α = "
-     << o.degree << ", n_θ = " << o.n_theta
-     << ". Rerun the search with `stride bauer-structure` (about an "
-        "hour on 2 cores at the committed settings).\n\n";
+     << o.degree << ", n_θ = " << o.n_theta << ". The run that wrote the file took "
+     << format_rounded(rec.seconds / 60.0, 3) << " min"
+     << (rec.resumed > 0
+             ? " after resuming " + std::to_string(rec.resumed) + " evaluations from its checkpoint"
+             : std::string())
+     << "; rerun the search with `stride bauer-structure`.\n\n";
   md << "| row | Table 3 β | our β | outer evals (status) | c̄_T paper | c̄_T at search | c̄_T ours | c̄_T at "
         "Table 3's β | saving paper | saving ours |\n|---|---|---|---|---|---|---|---|---|---|\n";
   const auto* b0 = r.baseline(0.0);

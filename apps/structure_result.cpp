@@ -137,6 +137,7 @@ studies::StructureRecord read_structure_result(const std::filesystem::path& path
     r.command = p.at("command").get<std::string>();
     r.commit = p.at("commit").get<std::string>();
     r.date = p.at("date").get<std::string>();
+    r.seconds = p.at("seconds").get<double>();
     const json& o = doc.at("options");
     r.degree = o.at("degree").get<int>();
     r.n_theta = o.at("n_theta").get<int>();
@@ -145,6 +146,7 @@ studies::StructureRecord read_structure_result(const std::filesystem::path& path
     for (const json& c : doc.at("cases")) {
       studies::StructureRecordCase rc;
       rc.c = parse_structure_case(c.at("id").get<std::string>());
+      r.resumed += c.at("resumed_evaluations").get<int>();
       const auto& t = studies::find_topology(rc.c.topology);
       const json& ps = c.at("pattern");
       rc.beta = read_beta(ps.at("beta"), t);

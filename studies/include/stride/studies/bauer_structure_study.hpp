@@ -38,6 +38,8 @@ struct StructureRecordCase {
 /// A structure result file as the report needs it.
 struct StructureRecord {
   std::string command, commit, date;  ///< provenance
+  double seconds = 0;                 ///< wall time of the run that wrote the file [s]
+  int resumed = 0;                    ///< evaluations it took from its checkpoint
   int degree = 0, n_theta = 0;        ///< the search's resolution
   double mesh_tolerance = 0;
   int inner_evaluations = 0;
