@@ -130,7 +130,8 @@ Exit codes: 0 every point converged, 1 the continuation stopped early (files sti
        kAnalysisFormat},
       {"bauer-structure",
        "bauer-structure [--out FILE] [--cases ID,...] [--degree N] [--n-theta N] [--max-evaluations N]\n"
-       "                [--inner-evaluations N] [--initial-step X] [--mesh-tolerance X] [--nlopt ID,...|none]\n"
+       "                [--inner-evaluations N] [--initial-step X] [--mesh-tolerance X] [--nlopt "
+       "ID,...|none]\n"
        "                [--nlopt-method sbplx|bobyqa] [--threads N] [--checkpoint FILE]",
        "Bauer2016 structure optimization: coupling parameters of Table 3 by pattern search (JSON)",
        R"~(Runs Bauer2016's structure optimization (Sec. 3.2, eq. (74)): for each case (a Table 3 row —
