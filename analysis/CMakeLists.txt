@@ -1,6 +1,7 @@
 add_library(stride_analysis
   src/basin.cpp
   src/basin_checkpoint.cpp
+  src/checkpoint_io.cpp
   src/continuation.cpp
   src/derivative_free.cpp
   src/kinsol_orbit.cpp

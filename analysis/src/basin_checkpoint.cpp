@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "stride/analysis/checkpoint_io.hpp"
 #include "stride/analysis/checksum.hpp"
 
 namespace stride::analysis::detail {
@@ -28,14 +29,7 @@ std::string hex(double v) { return hex_double(v); }
 }
 
 void write_all(int fd, std::string_view text, const std::filesystem::path& path) {
-  while (!text.empty()) {
-    const ssize_t n = ::write(fd, text.data(), text.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail(path, std::string("write failed: ") + std::strerror(errno));
-    }
-    text.remove_prefix(static_cast<size_t>(n));
-  }
+  write_checkpoint_text(fd, text, path, "basin checkpoint");
 }
 
 /// Parses "<index> <class> <steps> <distance>"; false if malformed.
@@ -106,16 +100,7 @@ Checkpoint::Checkpoint(const std::filesystem::path& path, std::uint64_t hash, lo
                        std::vector<char>& done, std::vector<BasinSample>& outcomes)
     : path_(path) {
   const std::string expected = header(hash, total);
-  std::string text;
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    if (!std::filesystem::is_regular_file(path, ec)) fail(path, "exists and is not a regular file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, "cannot be read");
-    std::ostringstream all;
-    all << in.rdbuf();
-    text = all.str();
-  }
+  std::string text = read_checkpoint_text(path, "basin checkpoint");
   // The valid prefix of the file: the header and every complete line after it.
   size_t keep = 0;
   const size_t header_end = text.find('\n');

@@ -12,7 +12,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "stride/analysis/checkpoint_io.hpp"
+
 namespace stride::studies::detail {
+
+using analysis::read_checkpoint_text;
+using analysis::write_checkpoint_text;
+
 namespace {
 
 constexpr std::string_view kMagic = "stride-structure-checkpoint 1 ";
@@ -49,16 +55,7 @@ bool parse_body(const std::string& body, std::string& key, std::vector<double>& 
 StructureCheckpoint::StructureCheckpoint(const std::filesystem::path& path, std::uint64_t hash, bool writer)
     : path_(path) {
   const std::string header = std::string(kMagic) + "hash=" + hex64(hash) + "\n";
-  std::string text;
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    if (!std::filesystem::is_regular_file(path, ec)) fail(path, "exists and is not a regular file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, "cannot be read");
-    std::ostringstream all;
-    all << in.rdbuf();
-    text = all.str();
-  }
+  std::string text = read_checkpoint_text(path, "structure checkpoint");
   std::size_t keep = 0;
   const std::size_t header_end = text.find('\n');
   if (header_end == std::string::npos) {
@@ -102,10 +99,14 @@ StructureCheckpoint::StructureCheckpoint(const std::filesystem::path& path, std:
     ::close(fd_);
     fail(path, "cannot be truncated: " + why);
   }
-  if (keep == 0 && ::write(fd_, header.data(), header.size()) != static_cast<ssize_t>(header.size())) {
-    const std::string why = std::strerror(errno);
-    ::close(fd_);
-    fail(path, "cannot write its header: " + why);
+  if (keep == 0) {
+    try {
+      write_checkpoint_text(fd_, header, path, "structure checkpoint");
+    } catch (...) {
+      ::close(fd_);
+      fd_ = -1;
+      throw;
+    }
   }
 }
 
@@ -124,15 +125,7 @@ void StructureCheckpoint::append(const std::string& key, const std::vector<doubl
   std::string body = key + " |";
   for (const double v : record) body += ' ' + hex_double(v);
   const std::string line = hex64(analysis::fnv1a(body)) + ' ' + body + '\n';
-  std::string_view rest = line;
-  while (!rest.empty()) {
-    const ssize_t n = ::write(fd_, rest.data(), rest.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail(path_, std::string("write failed: ") + std::strerror(errno));
-    }
-    rest.remove_prefix(static_cast<std::size_t>(n));
-  }
+  write_checkpoint_text(fd_, line, path_, "structure checkpoint");
   if (::fsync(fd_) != 0) fail(path_, std::string("fsync failed: ") + std::strerror(errno));
 }
 
